@@ -1,0 +1,134 @@
+"""The paper's soft-constraint equation, computed from MuJoCo's own arrays.
+
+MuJoCo makes every contact and joint limit a *soft* constraint. Along a constraint row, the acceleration
+after the constraint force, ``a1``, relates to the acceleration without it, ``a0``, by
+
+    a1 + d (b v + k r) = (1 - d) a0,        a_ref = -b v - k r,
+
+i.e. ``a1 = (1 - d) a0 + d a_ref``: the constraint pulls the motion from where it would go (``a0``) towards a
+virtual spring-damper (``a_ref``), with the impedance ``d`` in (0, 1) saying how hard. ``solref`` sets the
+spring (``b``, ``k``) and ``solimp`` the impedance ``d`` as a function of the penetration ``r``.
+
+Two details that trip people up (both checked in notebook 01):
+
+- MuJoCo stores ``K = 1 / (dmax^2 timeconst^2 dampratio^2)`` in ``efc_KBIP[:, 0]``; the ``k`` of the equation
+  is ``d * K``, as in MuJoCo's documentation. Using the stored ``K`` as ``k`` leaves a ~13 % mismatch.
+- The equation is exact for a constraint row that is decoupled from the others (one frictionless contact, a
+  single joint limit). Coupled rows share MuJoCo's regulariser only approximately.
+
+A slide-joint taxel's own spring (``stiffness``, ``damping`` of the joint) is *not* a constraint: it is a
+passive force, already inside ``a0``. The equation describes how the taxel meets the object and its travel
+limit.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+
+def impedance(r, solimp) -> np.ndarray:
+    """MuJoCo's impedance ``d(r)`` for penetration ``r`` (m), from ``solimp = (dmin, dmax, width, mid, power)``.
+
+    ``d`` rises from ``dmin`` at zero penetration to ``dmax`` at ``|r| >= width`` along a sigmoid made of two
+    power curves that meet at ``midpoint``.
+    """
+    dmin, dmax, width, mid, power = solimp
+    x = np.clip(np.abs(np.asarray(r, dtype=float)) / width, 0.0, 1.0)
+    if power == 1:
+        y = x
+    else:
+        y = np.where(
+            x <= mid,
+            x**power / mid ** (power - 1),
+            1 - (1 - x) ** power / (1 - mid) ** (power - 1),
+        )
+    return dmin + y * (dmax - dmin)
+
+
+def solref_to_bk(solref, solimp, r, timestep: float, refsafe: bool = True) -> tuple[float, float, float]:
+    """``(b, k, d)`` of the virtual spring-damper for one constraint row, as MuJoCo computes them.
+
+    - Positive ``solref = (timeconst, dampratio)``: ``b = 2 / (dmax timeconst)``,
+      ``k = d / (dmax^2 timeconst^2 dampratio^2)``. With ``refsafe`` (MuJoCo's default) the time constant
+      is raised to at least ``2 * timestep``: a spring faster than the integrator can follow would explode.
+    - Negative ``solref = (-stiffness, -damping)``: ``b = damping / dmax``, ``k = d stiffness / dmax^2``.
+    """
+    d = float(impedance(r, solimp))
+    dmax = solimp[1]
+    if solref[0] > 0:
+        timeconst = max(solref[0], 2 * timestep) if refsafe else solref[0]
+        dampratio = solref[1]
+        b = 2 / (dmax * timeconst)
+        stiff = 1 / (dmax**2 * timeconst**2 * dampratio**2)
+    else:
+        b = -solref[1] / dmax
+        stiff = -solref[0] / dmax**2
+    return b, d * stiff, d
+
+
+@dataclass
+class ConstraintDynamics:
+    """One entry per active constraint row (``data.nefc`` rows) after ``mj_forward`` or ``mj_step``."""
+
+    a1: np.ndarray
+    """constrained acceleration along the row, ``J qacc``."""
+    a0: np.ndarray
+    """unconstrained acceleration along the row, ``J qacc_smooth``."""
+    v: np.ndarray
+    """velocity along the row, ``efc_vel``."""
+    r: np.ndarray
+    """residual (penetration), ``efc_pos - efc_margin``; MuJoCo's friction rows have ``r = 0``."""
+    d: np.ndarray
+    """impedance, ``efc_KBIP[:, 2]``."""
+    b: np.ndarray
+    """damping of the reference spring, ``efc_KBIP[:, 1]``."""
+    k: np.ndarray
+    """stiffness of the reference spring, ``d * efc_KBIP[:, 0]``."""
+    aref: np.ndarray
+    """reference acceleration as MuJoCo stored it, ``efc_aref``."""
+    type: np.ndarray
+    """``mjtConstraint`` of each row."""
+
+    @property
+    def lhs(self) -> np.ndarray:
+        """``a1 + d (b v + k r)``."""
+        return self.a1 + self.d * (self.b * self.v + self.k * self.r)
+
+    @property
+    def rhs(self) -> np.ndarray:
+        """``(1 - d) a0``."""
+        return (1 - self.d) * self.a0
+
+    def relative_residual(self) -> np.ndarray:
+        """``|lhs - rhs| / max(|a1|, |a0|)`` per row: ~1e-15 where the equation holds exactly."""
+        scale = np.maximum(np.maximum(np.abs(self.a1), np.abs(self.a0)), 1e-12)
+        return np.abs(self.lhs - self.rhs) / scale
+
+
+def constraint_dynamics(model: mujoco.MjModel, data: mujoco.MjData) -> ConstraintDynamics:
+    """Evaluate both sides of the paper's equation for every active constraint row of ``data``.
+
+    Call after ``mujoco.mj_forward`` (or a step followed by ``mj_forward``), so ``qacc`` and the ``efc_*``
+    arrays describe the same state. Works with dense and sparse Jacobians.
+    """
+    n = data.nefc
+    a1 = np.zeros(n)
+    a0 = np.zeros(n)
+    if n:
+        mujoco.mj_mulJacVec(model, data, a1, data.qacc)
+        mujoco.mj_mulJacVec(model, data, a0, data.qacc_smooth)
+    kbip = np.array(data.efc_KBIP[:n]).reshape(n, 4)
+    d = kbip[:, 2]
+    return ConstraintDynamics(
+        a1=a1,
+        a0=a0,
+        v=np.array(data.efc_vel[:n]),
+        r=np.array(data.efc_pos[:n]) - np.array(data.efc_margin[:n]),
+        d=d,
+        b=kbip[:, 1],
+        k=d * kbip[:, 0],
+        aref=np.array(data.efc_aref[:n]),
+        type=np.array(data.efc_type[:n]),
+    )

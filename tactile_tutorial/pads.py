@@ -1,0 +1,269 @@
+"""Taxel pads built with MuJoCo's model-editing API (``mujoco.MjSpec``).
+
+A *taxel* is the paper's tactile element: a small body on a spring-damper ``slide`` joint along the pad
+normal, with a collision geom, a site around it and a MuJoCo ``touch`` sensor on that site. When an object
+presses the taxel, the contact force pushes it in against its spring; the touch sensor reports the normal
+force of the contacts inside the site volume. A pad is a ``rows x cols`` grid of taxels on a backing plate.
+
+Why these defaults (measured on this machine, see ``docs/notes.md``):
+
+- **Sphere taxels**, not boxes: a sphere makes one contact against a flat object, a box about four, and a
+  50-taxel box pad stepped ~5x slower.
+- **Slide joints**, not touch sites on a rigid plate: a rigid plate touches the object at the few points
+  MuJoCo's collision finds, so most sites read zero; compliant taxels each find their own contact and the
+  pad reads a distributed force map (``mount="rigid"`` builds the rigid pad for comparison).
+- **Armature** on the slide joint and a **stiff contact** ``solref``: a bare 0.5 g taxel sank millimetres
+  into the object and overran its travel; armature adds inertia along the joint only, which slows the
+  taxel's fastest mode and keeps the contact stiff without a smaller time step.
+- **Sparse Jacobian and radian angles** (``configure_for_taxels``): MuJoCo's automatic choice turns dense
+  below 60 degrees of freedom, and a 50-taxel gripper ran up to 8x slower dense.
+
+Frames: the pad's local ``+z`` is its outward normal; taxels are pressed towards ``-z``. Row ``i`` runs
+along local ``y`` and column ``j`` along local ``x``, so the tactile image ``image[i, j]`` looks like the
+pad seen from outside, from above its ``+z`` axis.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+GEOM_TYPES = {"sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "box": mujoco.mjtGeom.mjGEOM_BOX}
+MOUNTS = ("slide", "rigid")
+#: a taxel's site is this much larger than its geom, so the contact point (half-way into the
+#: penetration) always lies inside the site that the touch sensor integrates over.
+SITE_MARGIN = 1.25
+
+
+@dataclass(frozen=True)
+class TaxelPadConfig:
+    """Every parameter of a taxel pad, with SI units. Invalid values raise ``ValueError`` at construction."""
+
+    rows: int = 3
+    """taxels along the pad's local y axis."""
+    cols: int = 3
+    """taxels along the pad's local x axis."""
+    pitch: float = 0.004
+    """centre-to-centre spacing of neighbouring taxels (m); must exceed the taxel's width."""
+    geom: str = "sphere"
+    """taxel collision shape: "sphere" (one contact each, fast) or "box" (about four contacts, slow)."""
+    size: float = 0.0015
+    """taxel radius (sphere) or half-width (box), in m."""
+    mass: float = 0.0005
+    """taxel mass before the inertia scale alpha (kg)."""
+    stiffness: float = 400.0
+    """slide-joint spring stiffness k_j (N/m): a steady force F deflects the taxel by F / k_j."""
+    damping: float = 0.1
+    """slide-joint damping b_j (N s/m)."""
+    range: tuple[float, float] = (-0.0015, 0.0005)
+    """slide-joint travel (m) along the normal: the paper's "motion constraint"; must contain 0."""
+    armature: float = 0.01
+    """extra inertia along the slide joint (kg); keeps a light taxel from sinking into what it touches."""
+    alpha: float = 1.0
+    """the paper's sim2real inertia scale: multiplies the taxel body's mass and inertia tensor."""
+    contype: int = 1
+    """contact type bits of the taxel geoms (see notebook 02)."""
+    conaffinity: int = 1
+    """contact affinity bits of the taxel geoms."""
+    friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
+    """sliding, torsional and rolling friction of the taxel geoms."""
+    solref: tuple[float, float] = (0.004, 1.0)
+    """contact reference (timeconst, dampratio) or (-stiffness, -damping) of the taxel geoms."""
+    solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
+    """contact impedance (dmin, dmax, width, midpoint, power) of the taxel geoms."""
+    mount: str = "slide"
+    """"slide": each taxel on its own spring joint; "rigid": the same sites and sensors on a rigid plate."""
+    backing_thickness: float = 0.002
+    """thickness of the backing plate the taxels sit on (m)."""
+
+    def __post_init__(self):
+        def fail(name, value, allowed):
+            raise ValueError(f"TaxelPadConfig.{name}={value!r} is invalid: {allowed}")
+
+        for name in ("rows", "cols"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
+                fail(name, value, "allowed: an integer >= 1")
+        if self.geom not in GEOM_TYPES:
+            fail("geom", self.geom, f"allowed: one of {sorted(GEOM_TYPES)}")
+        if self.mount not in MOUNTS:
+            fail("mount", self.mount, f"allowed: one of {list(MOUNTS)}")
+        for name in ("size", "mass", "alpha", "backing_thickness"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value <= 0:
+                fail(name, value, "allowed: a finite number > 0")
+        for name in ("stiffness", "damping", "armature"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0:
+                fail(name, value, "allowed: a finite number >= 0")
+        if not np.isfinite(self.pitch) or self.pitch <= 2 * self.size * SITE_MARGIN:
+            fail("pitch", self.pitch, f"allowed: > 2 * size * {SITE_MARGIN} = "
+                 f"{2 * self.size * SITE_MARGIN:g} m, so neighbouring taxels and their sites do not overlap")
+        lo, hi = self.range
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < 0 <= hi):
+            fail("range", self.range, "allowed: (low, high) with low < 0 <= high, so the rest position 0 "
+                 "lies inside the travel and the taxel can be pressed in")
+        for name in ("contype", "conaffinity"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or not 0 <= value < 2**31:
+                fail(name, value, "allowed: an integer bit mask in [0, 2**31)")
+        if len(self.friction) != 3 or min(self.friction) < 0:
+            fail("friction", self.friction, "allowed: three numbers >= 0 (sliding, torsional, rolling)")
+        if len(self.solref) != 2 or not (
+            (self.solref[0] > 0 and self.solref[1] > 0) or (self.solref[0] < 0 and self.solref[1] <= 0)
+        ):
+            fail("solref", self.solref, "allowed: (timeconst > 0, dampratio > 0) or "
+                 "(-stiffness < 0, -damping <= 0)")
+        if len(self.solimp) != 5 or not (0 < self.solimp[0] <= self.solimp[1] < 1) or self.solimp[2] <= 0:
+            fail("solimp", self.solimp, "allowed: (dmin, dmax, width, midpoint, power) with "
+                 "0 < dmin <= dmax < 1 and width > 0")
+
+    def replace(self, **changes) -> "TaxelPadConfig":
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(rows, cols) of the tactile image."""
+        return (self.rows, self.cols)
+
+
+def taxel_name(pad: str, row: int, col: int) -> str:
+    """Name of the taxel body (and, with suffixes, of its joint, geom, site and sensor)."""
+    return f"{pad}_taxel_{row}_{col}"
+
+
+def touch_sensor_name(pad: str, row: int, col: int) -> str:
+    return f"{taxel_name(pad, row, col)}_touch"
+
+
+def taxel_positions(config: TaxelPadConfig) -> np.ndarray:
+    """(rows, cols, 2) local (x, y) of each taxel centre, the grid centred on the pad origin."""
+    xs = (np.arange(config.cols) - (config.cols - 1) / 2) * config.pitch
+    ys = (np.arange(config.rows) - (config.rows - 1) / 2) * config.pitch
+    grid_x, grid_y = np.meshgrid(xs, ys)
+    return np.stack([grid_x, grid_y], axis=-1)
+
+
+def configure_for_taxels(spec: mujoco.MjSpec, timestep: float = 0.002) -> mujoco.MjSpec:
+    """Model-wide options that taxel models need: radian angles, sparse Jacobian, a stable time step."""
+    spec.compiler.degree = False
+    spec.option.jacobian = mujoco.mjtJacobian.mjJAC_SPARSE
+    spec.option.timestep = timestep
+    return spec
+
+
+def add_taxel_pad(
+    spec: mujoco.MjSpec,
+    parent: mujoco.MjsBody,
+    config: TaxelPadConfig = TaxelPadConfig(),
+    name: str = "pad",
+    pos=(0.0, 0.0, 0.0),
+    quat=(1.0, 0.0, 0.0, 0.0),
+) -> mujoco.MjsBody:
+    """Add a pad body under ``parent`` (``spec.worldbody`` or a fingertip body of ``spec``) and return it.
+
+    The pad body holds a backing plate whose outer face is the pad's ``z = 0`` plane; the taxels stand on it,
+    their tips at ``z = 2 * size``. One touch sensor per taxel is added to ``spec``, named
+    ``touch_sensor_name(name, i, j)``, in row-major order.
+    """
+    quat = np.asarray(quat, dtype=float)
+    if quat.shape != (4,) or not np.isfinite(quat).all() or np.linalg.norm(quat) == 0:
+        raise ValueError(f"add_taxel_pad: quat={quat!r} is invalid: allowed: 4 finite numbers, not all zero")
+    pad = parent.add_body(name=name, pos=list(pos), quat=list(quat / np.linalg.norm(quat)))
+    half_x = config.cols * config.pitch / 2
+    half_y = config.rows * config.pitch / 2
+    pad.add_geom(
+        name=f"{name}_backing",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[half_x, half_y, config.backing_thickness / 2],
+        pos=[0, 0, -config.backing_thickness / 2],
+        rgba=[0.25, 0.25, 0.3, 1],
+        mass=0.002,
+        # the backing is structure, not skin: it does not collide, so only taxels carry contact forces
+        contype=0,
+        conaffinity=0,
+    )
+    geom_type = GEOM_TYPES[config.geom]
+    mass = config.mass * config.alpha
+    # inertia of the taxel body (solid sphere or cube), scaled by alpha like its mass
+    if config.geom == "sphere":
+        inertia = 0.4 * mass * config.size**2
+    else:
+        inertia = mass * (2 * config.size) ** 2 / 6
+    sensors = []
+    for i, j in np.ndindex(config.rows, config.cols):
+        x, y = taxel_positions(config)[i, j]
+        tname = taxel_name(name, i, j)
+        holder = pad if config.mount == "rigid" else pad.add_body(
+            name=tname, pos=[x, y, config.size], mass=mass, inertia=[inertia] * 3, explicitinertial=True
+        )
+        local = [x, y, config.size] if config.mount == "rigid" else [0, 0, 0]
+        if config.mount == "slide":
+            holder.add_joint(
+                name=f"{tname}_slide",
+                type=mujoco.mjtJoint.mjJNT_SLIDE,
+                axis=[0, 0, 1],
+                stiffness=config.stiffness,
+                damping=config.damping,
+                armature=config.armature,
+                range=list(config.range),
+                limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            )
+        holder.add_geom(
+            name=f"{tname}_geom",
+            type=geom_type,
+            size=[config.size] * 3,
+            pos=local,
+            contype=config.contype,
+            conaffinity=config.conaffinity,
+            condim=3,
+            friction=list(config.friction),
+            solref=list(config.solref),
+            solimp=list(config.solimp),
+            rgba=[0.85, 0.85, 0.9, 1],
+            mass=mass if config.mount == "rigid" else 0,
+        )
+        site_type = mujoco.mjtGeom.mjGEOM_SPHERE if config.geom == "sphere" else mujoco.mjtGeom.mjGEOM_BOX
+        holder.add_site(
+            name=f"{tname}_site",
+            type=site_type,
+            size=[config.size * SITE_MARGIN] * 3,
+            pos=local,
+            rgba=[0, 0, 0, 0],
+        )
+        sensors.append((touch_sensor_name(name, i, j), f"{tname}_site"))
+    for sensor_name, site_name in sensors:
+        spec.add_sensor(
+            name=sensor_name,
+            type=mujoco.mjtSensor.mjSENS_TOUCH,
+            objtype=mujoco.mjtObj.mjOBJ_SITE,
+            objname=site_name,
+        )
+    return pad
+
+
+def pad_spec(
+    config: TaxelPadConfig = TaxelPadConfig(),
+    name: str = "pad",
+    timestep: float = 0.002,
+    floor: bool = False,
+) -> mujoco.MjSpec:
+    """A stand-alone model: one pad fixed at the origin facing up (+z), a light and a camera looking at it.
+
+    Notebooks add the objects that press it. ``floor=True`` adds a ground plane below the pad.
+    """
+    spec = configure_for_taxels(mujoco.MjSpec(), timestep=timestep)
+    spec.modelname = f"{name}_{config.rows}x{config.cols}_{config.geom}_{config.mount}"
+    world = spec.worldbody
+    world.add_light(name="top", pos=[0, 0, 0.5], dir=[0, 0, -1], diffuse=[0.8, 0.8, 0.8])
+    extent = max(config.rows, config.cols) * config.pitch
+    world.add_camera(name="oblique", pos=[0, -4 * extent, 3 * extent], xyaxes=[1, 0, 0, 0, 0.6, 0.8])
+    world.add_camera(name="top", pos=[0, 0, 2.5 * extent], xyaxes=[1, 0, 0, 0, 1, 0])
+    if floor:
+        world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.2, 0.2, 0.01],
+                       pos=[0, 0, -config.backing_thickness], rgba=[0.9, 0.9, 0.9, 1])
+    add_taxel_pad(spec, world, config, name=name)
+    return spec

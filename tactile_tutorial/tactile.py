@@ -1,0 +1,138 @@
+"""From ``data.sensordata`` to the tactile observation a policy sees.
+
+``TactileReader`` finds a pad's touch sensors by name in a compiled model and returns them as a
+``(rows, cols)`` force image (newtons). On top of that image, the paper's *downsampled tactile observation*
+keeps every ``stride``-th taxel in each direction (uniformly spaced sampling): a policy trained on a sparse,
+evenly spread subset of taxels does not depend on one sensor's exact layout, which is the paper's argument
+for sim-to-real transfer. ``transform`` turns forces into the raw, binary or log readings that
+Gymnasium-Robotics' touch hands also offer, and ``add_sensor_noise`` models a real skin's noise.
+"""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from tactile_tutorial.pads import touch_sensor_name
+
+TRANSFORMS = ("raw", "binary", "log")
+
+
+class TactileReader:
+    """Read one pad's touch sensors as a ``(rows, cols)`` image, row-major as the pad builder names them."""
+
+    def __init__(self, model: mujoco.MjModel, pad: str = "pad", rows: int | None = None,
+                 cols: int | None = None):
+        if rows is None or cols is None:
+            rows, cols = self._infer_shape(model, pad)
+        self.pad, self.rows, self.cols = pad, rows, cols
+        adr = []
+        for i, j in np.ndindex(rows, cols):
+            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, touch_sensor_name(pad, i, j))
+            if sid < 0:
+                raise ValueError(f"TactileReader: pad={pad!r} has no touch sensor "
+                                 f"{touch_sensor_name(pad, i, j)!r} for shape ({rows}, {cols}); "
+                                 f"pads in this model: {pad_names(model)}")
+            adr.append(model.sensor_adr[sid])
+        self._adr = np.asarray(adr)
+
+    @staticmethod
+    def _infer_shape(model, pad):
+        rows = cols = 0
+        while mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, touch_sensor_name(pad, rows, 0)) >= 0:
+            rows += 1
+        while mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, touch_sensor_name(pad, 0, cols)) >= 0:
+            cols += 1
+        if rows == 0:
+            raise ValueError(f"TactileReader: pad={pad!r} is not in the model; pads in this model: "
+                             f"{pad_names(model)}")
+        return rows, cols
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.rows, self.cols)
+
+    def read(self, data: mujoco.MjData) -> np.ndarray:
+        """The pad's normal forces (N) as a ``(rows, cols)`` array, a copy."""
+        return data.sensordata[self._adr].reshape(self.rows, self.cols).copy()
+
+
+def pad_names(model: mujoco.MjModel) -> list[str]:
+    """Names of all pads built by ``tactile_tutorial.pads`` in a compiled model."""
+    names = []
+    for sid in range(model.nsensor):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SENSOR, sid) or ""
+        if name.endswith("_taxel_0_0_touch"):
+            names.append(name[: -len("_taxel_0_0_touch")])
+    return names
+
+
+def check_stride(shape: tuple[int, int], stride: int) -> None:
+    """Raise ``ValueError`` unless ``stride`` samples both edges of a pad of this shape evenly.
+
+    A stride is valid when it divides ``rows - 1`` and ``cols - 1``, so the kept taxels are evenly spaced
+    from one edge of the pad to the other (for a 5x5 pad: strides 1, 2 and 4; for 3x3: 1 and 2).
+    """
+    rows, cols = shape
+    if not isinstance(stride, (int, np.integer)) or isinstance(stride, bool) or stride < 1:
+        raise ValueError(f"stride={stride!r} is invalid: allowed: an integer >= 1")
+    spans = [n - 1 for n in (rows, cols) if n > 1]
+    if any(span % stride for span in spans):
+        valid = [s for s in range(1, max(spans, default=1) + 1) if all(span % s == 0 for span in spans)]
+        raise ValueError(f"stride={stride} does not divide the pad {rows}x{cols} evenly (rows-1={rows - 1}, "
+                         f"cols-1={cols - 1}); allowed strides for this pad: {valid}")
+
+
+def downsample(image: np.ndarray, stride: int) -> np.ndarray:
+    """The paper's downsampled observation: every ``stride``-th taxel in each direction, edges included."""
+    image = np.asarray(image)
+    check_stride(image.shape[-2:], stride)
+    return image[..., ::stride, ::stride]
+
+
+def transform(image: np.ndarray, kind: str = "raw", threshold: float = 1e-3, scale: float = 0.1) -> np.ndarray:
+    """Turn forces (N) into readings.
+
+    - ``"raw"``: the forces themselves.
+    - ``"binary"``: 1 where the force exceeds ``threshold`` (N), else 0: contact or not.
+    - ``"log"``: ``log1p(F / scale)``: keeps light touches visible beside hard presses.
+    """
+    image = np.asarray(image, dtype=float)
+    if kind == "raw":
+        return image.copy()
+    if kind == "binary":
+        return (image > threshold).astype(float)
+    if kind == "log":
+        if scale <= 0:
+            raise ValueError(f"transform: scale={scale!r} is invalid: allowed: a number > 0 (N)")
+        return np.log1p(np.maximum(image, 0.0) / scale)
+    raise ValueError(f"transform: kind={kind!r} is invalid: allowed: one of {list(TRANSFORMS)}")
+
+
+def add_sensor_noise(image: np.ndarray, rng: np.random.Generator, std: float = 0.01,
+                     relative: float = 0.0) -> np.ndarray:
+    """Gaussian noise of ``std`` N plus ``relative`` times the force, clipped at zero (a skin reads no pull).
+
+    Pass a seeded ``np.random.default_rng(seed)`` so noisy experiments repeat exactly.
+    """
+    if std < 0 or relative < 0:
+        raise ValueError(f"add_sensor_noise: std={std!r}, relative={relative!r} are invalid: "
+                         "allowed: numbers >= 0")
+    image = np.asarray(image, dtype=float)
+    sigma = std + relative * np.abs(image)
+    return np.maximum(image + sigma * rng.standard_normal(image.shape), 0.0)
+
+
+def force_centroid(image: np.ndarray, pitch: float = 1.0) -> tuple[np.ndarray, float]:
+    """Force-weighted centre of the contact (in pad (x, y), units of ``pitch``) and the total force.
+
+    Returns ``(nan, nan), 0`` for an untouched pad. This is where on the pad the object presses: the
+    information that proprioception cannot give.
+    """
+    image = np.asarray(image, dtype=float)
+    total = float(image.sum())
+    if total <= 0:
+        return np.array([np.nan, np.nan]), 0.0
+    rows, cols = image.shape
+    ys = (np.arange(rows) - (rows - 1) / 2) * pitch
+    xs = (np.arange(cols) - (cols - 1) / 2) * pitch
+    return np.array([(image.sum(axis=0) * xs).sum() / total, (image.sum(axis=1) * ys).sum() / total]), total
