@@ -1,0 +1,19 @@
+"""The README's library example runs as written, and its two commands are where CI looks for them."""
+import re
+from pathlib import Path
+
+README = (Path(__file__).parents[1] / "README.md").read_text()
+
+
+def test_library_example_runs():
+    block = re.search(r"## Use the library in your own code\n\n```python\n(.*?)```", README, re.S).group(1)
+    namespace = {}
+    exec(compile(block, "README.md", "exec"), namespace)
+    assert namespace["image"].shape == (5, 5) and namespace["observation"].shape == (3, 3)
+    assert namespace["total"] > 0.5, "the ball rests on the pad and presses it with about its weight"
+
+
+def test_two_commands_are_marked_for_ci():
+    for marker in ("<!-- lab-command -->", "<!-- test-command -->"):
+        after = README.split(marker, 1)[1]
+        assert after.lstrip().startswith("```bash\n"), marker
