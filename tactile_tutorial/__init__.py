@@ -13,6 +13,7 @@ Modules, in the order the notebooks meet them:
 - ``exercises``: checkers for the notebooks' exercises, one module per notebook.
 """
 from tactile_tutorial import _gl  # noqa: F401  (must come before anything imports mujoco)
+from tactile_tutorial import rendering  # noqa: F401  (lets mediapy find the bundled ffmpeg)
 from tactile_tutorial.config import budget, fast_mode
 from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels, pad_spec
 from tactile_tutorial.tactile import TactileReader, add_sensor_noise, downsample, force_centroid, transform

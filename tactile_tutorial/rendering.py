@@ -6,11 +6,27 @@ context managers: a renderer left open can corrupt the frames of the next one.
 from __future__ import annotations
 
 import os
+import shutil
 
+import mediapy
 import mujoco
 import numpy as np
 
 from tactile_tutorial.tactile import TactileReader
+
+def use_bundled_ffmpeg() -> None:
+    """Point mediapy at the ffmpeg binary that ``imageio-ffmpeg`` ships, unless the system has one.
+
+    mediapy encodes videos with an ``ffmpeg`` program; a fresh laptop often has none, and the pip package
+    ``imageio-ffmpeg`` carries one, so videos work with nothing installed outside the virtual environment.
+    """
+    if shutil.which("ffmpeg") is None:
+        import imageio_ffmpeg
+
+        mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+
+
+use_bundled_ffmpeg()
 
 FIX_HINT = (
     "Rendering failed. MuJoCo reads MUJOCO_GL when mujoco is first imported, so set it before any import: "
@@ -68,3 +84,54 @@ def render(model, data, camera: str | int = -1, width: int = 480, height: int = 
     with mujoco.Renderer(model, height, width) as renderer:
         renderer.update_scene(data, camera=camera)
         return renderer.render()
+
+
+def record_with_taxels(model: mujoco.MjModel, data: mujoco.MjData, reader: TactileReader, n_frames: int,
+                       steps_per_frame: int, camera: str | int = -1, width: int = 480, height: int = 360,
+                       full_scale: float = 1.0, control=None) -> tuple[list[np.ndarray], np.ndarray]:
+    """Step the simulation and render a frame every ``steps_per_frame`` steps, taxels coloured by force.
+
+    ``control(model, data)``, if given, is called before every step (to set ``data.ctrl``). One renderer is
+    kept open for the whole clip. Returns ``(frames, images)``: the RGB frames and the ``(n_frames, rows,
+    cols)`` force images shown in them. The taxels' original colours are restored afterwards.
+    """
+    from tactile_tutorial.pads import taxel_name
+
+    gids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{taxel_name(reader.pad, i, j)}_geom")
+            for i, j in np.ndindex(reader.shape)]
+    saved = model.geom_rgba[gids].copy()
+    frames, images = [], []
+    try:
+        with mujoco.Renderer(model, height, width) as renderer:
+            for _ in range(n_frames):
+                for _ in range(steps_per_frame):
+                    if control is not None:
+                        control(model, data)
+                    mujoco.mj_step(model, data)
+                images.append(color_taxels(model, data, reader, full_scale=full_scale))
+                renderer.update_scene(data, camera=camera)
+                frames.append(renderer.render())
+    finally:
+        model.geom_rgba[gids] = saved
+    return frames, np.asarray(images)
+
+
+def ensure_ffmpeg() -> str | None:
+    """Point mediapy at an ffmpeg binary so ``mediapy.show_video`` can encode; returns its path.
+
+    mediapy looks for ``ffmpeg`` on the PATH; where there is none (as on a bare Debian image) the
+    ``imageio-ffmpeg`` package ships one. Returns None when neither is available.
+    """
+    import shutil
+
+    import mediapy
+
+    path = shutil.which("ffmpeg")
+    if path is None:
+        try:
+            import imageio_ffmpeg
+        except ImportError:
+            return None
+        path = imageio_ffmpeg.get_ffmpeg_exe()
+    mediapy.set_ffmpeg(path)
+    return path

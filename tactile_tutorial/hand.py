@@ -1,0 +1,149 @@
+"""A three-fingered tactile hand, after the Robotiq 3-Finger Adaptive Gripper, built with ``MjSpec``.
+
+Layout (hand frame: z up, fingers pointing down towards the table):
+
+- the **thumb** (Robotiq's "finger A") on the +y side of the palm, facing -y;
+- two **fingers** ("B" and "C") side by side on the -y side, at x = +/- ``finger_spread``, facing +y.
+
+So the grasp *closes along y*, and the two opposing fingertips' pads lie *along x*. Each finger has a
+proximal and a distal hinge about the x axis, like the Robotiq's first two phalanges (its third, the
+fingertip's own hinge, is fused here to keep the model small), driven by joint-position actuators. The thumb
+works against two fingers, so its actuator gain is twice theirs: equal gains shove the object towards the
+lone thumb's opposite side (``docs/notes.md``). A ``TaxelPadConfig`` pad sits on the inner face of every
+distal link.
+
+The wrist is a Cartesian stage: slide joints x, y, z and a yaw hinge, position-controlled, with gravity
+compensation, so "hand pose increments" are increments of these four targets.
+
+The fingertip (the distal link's lower part, under the pad) does not collide: its skin is its taxel pad, so
+every force the fingertip exerts passes through a taxel and is sensed (a colliding fingertip would carry
+part of the grasp unseen, since its edge meets a round object before the pad does).
+
+Contact bits: taxels and the object share bit 1, the fingers' links use bit 2 and collide with the object
+(bit 2 in its affinity) but not with their own taxels, and the table uses bit 1 | 2 so nothing sinks in it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels
+
+FINGERS = ("thumb", "finger_b", "finger_c")
+WRIST_JOINTS = ("hand_x", "hand_y", "hand_z", "hand_yaw")
+TAXEL_BIT, LINK_BIT = 1, 2
+
+
+def finger_joints(finger: str) -> tuple[str, str]:
+    return (f"{finger}_proximal", f"{finger}_distal")
+
+
+FINGER_JOINTS = tuple(j for f in FINGERS for j in finger_joints(f))
+
+
+@dataclass(frozen=True)
+class HandConfig:
+    """Geometry and control gains of the hand (SI units)."""
+
+    pad: TaxelPadConfig = field(default_factory=lambda: TaxelPadConfig(rows=3, cols=3, pitch=0.005))
+    """the fingertip pads."""
+    palm_half: tuple[float, float, float] = (0.045, 0.05, 0.01)
+    """palm half-sizes."""
+    finger_spread: float = 0.0125
+    """x offset of fingers B and C from the palm centre (m)."""
+    finger_base_y: float = 0.042
+    """|y| of the proximal hinges (m)."""
+    proximal_length: float = 0.05
+    distal_length: float = 0.04
+    link_half_width: float = 0.0085
+    finger_kp: float = 2.0
+    """finger joint-position gain (N m / rad); the thumb gets twice this."""
+    joint_range: tuple[float, float] = (-0.6, 1.2)
+    """finger hinge range (rad); positive closes."""
+    wrist_kp: float = 400.0
+    wrist_yaw_kp: float = 20.0
+
+    def __post_init__(self):
+        if self.finger_kp <= 0 or self.wrist_kp <= 0 or self.wrist_yaw_kp <= 0:
+            raise ValueError(f"HandConfig gains must be > 0: finger_kp={self.finger_kp}, "
+                             f"wrist_kp={self.wrist_kp}, wrist_yaw_kp={self.wrist_yaw_kp}")
+
+
+def _add_finger(spec, palm, cfg: HandConfig, finger: str, x: float, side: float):
+    """One finger hanging from the palm at (x, side * base_y); ``side`` +1 for the thumb (faces -y)."""
+    proximal, distal = finger_joints(finger)
+    # hinge axis chosen so that a positive angle swings the fingertip towards the palm's centre line
+    axis = [-side, 0, 0]
+    w = cfg.link_half_width
+    # the thumb works against two fingers: twice their gain, and twice their damping and armature so
+    # that it closes at the same speed (a faster thumb reaches the object first and shoves it)
+    scale = 2.0 if finger == "thumb" else 1.0
+    base = palm.add_body(name=f"{finger}_base", pos=[x, side * cfg.finger_base_y, -cfg.palm_half[2]])
+    base.add_joint(name=proximal, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis, range=list(cfg.joint_range),
+                   damping=0.05 * scale, armature=0.001 * scale)
+    base.add_geom(name=f"{finger}_proximal_link", type=mujoco.mjtGeom.mjGEOM_BOX,
+                  size=[w, w * 0.8, cfg.proximal_length / 2], pos=[0, 0, -cfg.proximal_length / 2],
+                  mass=0.03, rgba=[0.3, 0.3, 0.35, 1], contype=LINK_BIT, conaffinity=0)
+    tip = base.add_body(name=f"{finger}_tip", pos=[0, 0, -cfg.proximal_length])
+    tip.add_joint(name=distal, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis, range=list(cfg.joint_range),
+                  damping=0.05 * scale, armature=0.001 * scale)
+    # the distal link's upper half collides; its lower half carries the pad and is visual only, so what
+    # the fingertip touches it touches through taxels (the pad is the fingertip's skin)
+    pad_height = cfg.pad.rows * cfg.pad.pitch
+    pad_z = -cfg.distal_length + pad_height / 2 + 0.002
+    upper = -pad_z - pad_height / 2
+    tip.add_geom(name=f"{finger}_distal_link", type=mujoco.mjtGeom.mjGEOM_BOX,
+                 size=[w, w * 0.8, upper / 2], pos=[0, 0, -upper / 2],
+                 mass=0.015, rgba=[0.3, 0.3, 0.35, 1], contype=LINK_BIT, conaffinity=0)
+    tip.add_geom(name=f"{finger}_fingertip", type=mujoco.mjtGeom.mjGEOM_BOX,
+                 size=[w, w * 0.8, (cfg.distal_length - upper) / 2],
+                 pos=[0, 0, -(cfg.distal_length + upper) / 2],
+                 mass=0.005, rgba=[0.3, 0.3, 0.35, 1], contype=0, conaffinity=0)
+    # pad on the inner face (towards -side * y), its normal pointing at the object
+    angle = side * np.pi / 2  # rotate pad z onto -side * y: about x by +side*90 degrees
+    quat = [np.cos(angle / 2), np.sin(angle / 2), 0, 0]
+    add_taxel_pad(spec, tip, cfg.pad, name=f"{finger}_pad", pos=[0, -side * w * 0.8, pad_z], quat=quat)
+    for joint, gain in ((proximal, cfg.finger_kp), (distal, cfg.finger_kp)):
+        kp = gain * (2 if finger == "thumb" else 1)
+        spec.add_actuator(name=joint, target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                          gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[kp] + [0] * 9,
+                          biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0, -kp, 0] + [0] * 7,
+                          ctrlrange=list(cfg.joint_range), ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE)
+
+
+def add_hand(spec: mujoco.MjSpec, cfg: HandConfig = HandConfig(), pos=(0.0, 0.0, 0.15)) -> mujoco.MjsBody:
+    """Add the wrist stage and the hand to ``spec``; the palm's underside centre starts at ``pos``."""
+    stage = spec.worldbody.add_body(name="hand", pos=list(pos), gravcomp=1.0)
+    for name, axis in (("hand_x", [1, 0, 0]), ("hand_y", [0, 1, 0]), ("hand_z", [0, 0, 1])):
+        stage.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis, damping=40.0, armature=0.1)
+    stage.add_joint(name="hand_yaw", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1], damping=2.0,
+                    armature=0.01)
+    stage.add_geom(name="palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=list(cfg.palm_half), mass=0.3,
+                   rgba=[0.5, 0.5, 0.55, 1], contype=LINK_BIT, conaffinity=0)
+    stage.add_site(name="palm_site", pos=[0, 0, -cfg.palm_half[2]], size=[0.003, 0, 0])
+    _add_finger(spec, stage, cfg, "thumb", 0.0, +1.0)
+    _add_finger(spec, stage, cfg, "finger_b", +cfg.finger_spread, -1.0)
+    _add_finger(spec, stage, cfg, "finger_c", -cfg.finger_spread, -1.0)
+    for name in WRIST_JOINTS:
+        kp = cfg.wrist_yaw_kp if name == "hand_yaw" else cfg.wrist_kp
+        spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                          gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[kp] + [0] * 9,
+                          biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0, -kp, 0] + [0] * 7)
+    return stage
+
+
+def hand_scene(cfg: HandConfig = HandConfig(), timestep: float = 0.002) -> mujoco.MjSpec:
+    """A table (top at z = 0), light, cameras and the hand above the table's centre. Add an object next."""
+    spec = configure_for_taxels(mujoco.MjSpec(), timestep=timestep)
+    spec.modelname = "tactile_hand"
+    world = spec.worldbody
+    world.add_light(name="top", pos=[0, 0, 1.0], dir=[0, 0, -1], diffuse=[0.7, 0.7, 0.7])
+    world.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.4, 0.4, 0.01],
+                   rgba=[0.85, 0.82, 0.75, 1], friction=[1, 0.005, 0.005],
+                   contype=TAXEL_BIT | LINK_BIT, conaffinity=TAXEL_BIT | LINK_BIT)
+    world.add_camera(name="front", pos=[0.18, -0.3, 0.2], xyaxes=[0.86, 0.5, 0, -0.22, 0.38, 0.9])
+    world.add_camera(name="side", pos=[0.32, 0.0, 0.16], xyaxes=[0, 1, 0, -0.45, 0, 0.9])
+    add_hand(spec, cfg)
+    return spec

@@ -1,0 +1,91 @@
+"""The paper's test objects: column, capsule, ellipsoid, sphere (and cuboid), with matched mass and volume.
+
+The paper matches the objects' mass (within 0.01 kg) and volume (within 5 cm^3) so that *shape* is the only
+thing that changes between them. Here every object has the volume of a 2.5 cm sphere (65.4 cm^3) and a mass
+of 0.1 kg; MuJoCo computes both from the geometry (a test checks them). Each object rests stably on a
+table in the pose given here: an upright capsule or an upright prolate ellipsoid would topple, so those lie
+on their side, their long axis along the world x axis.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+MASS = 0.1
+"""mass of every object (kg)."""
+
+
+@dataclass(frozen=True)
+class ObjectShape:
+    name: str
+    geom: str
+    """MuJoCo geom type name."""
+    size: tuple[float, ...]
+    """MuJoCo geom size (m): half-sizes, radius, half-length, as the geom type defines."""
+    rest_height: float
+    """height of the geom centre above the table when the object rests in its pose (m)."""
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    """orientation of the geom in the object's body frame (a capsule lies along x)."""
+    round: bool = False
+    """True when yaw about the vertical does not change the object (no yaw noise applies)."""
+
+
+_LYING = (np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0)  # z axis turned onto x: lying along x
+
+SHAPES: dict[str, ObjectShape] = {
+    s.name: s
+    for s in (
+        ObjectShape("column", "cylinder", (0.020, 0.026), 0.026, round=True),
+        ObjectShape("capsule", "capsule", (0.018, 0.0201), 0.018, quat=_LYING),
+        ObjectShape("ellipsoid", "ellipsoid", (0.032, 0.022, 0.0222), 0.0222),
+        ObjectShape("sphere", "sphere", (0.025,), 0.025, round=True),
+        ObjectShape("cuboid", "box", (0.02015, 0.02015, 0.02015), 0.02015),
+    )
+}
+OBJECT_NAMES = tuple(SHAPES)
+
+
+def get_shape(name: str) -> ObjectShape:
+    if name not in SHAPES:
+        raise ValueError(f"object={name!r} is unknown: allowed: {list(SHAPES)}")
+    return SHAPES[name]
+
+
+def geom_volume(shape: ObjectShape) -> float:
+    """Volume (m^3) of the object's geom, from its size (MuJoCo computes the same from the geometry)."""
+    s = shape.size
+    if shape.geom == "cylinder":
+        return np.pi * s[0] ** 2 * 2 * s[1]
+    if shape.geom == "capsule":
+        return np.pi * s[0] ** 2 * 2 * s[1] + 4 / 3 * np.pi * s[0] ** 3
+    if shape.geom == "ellipsoid":
+        return 4 / 3 * np.pi * s[0] * s[1] * s[2]
+    if shape.geom == "sphere":
+        return 4 / 3 * np.pi * s[0] ** 3
+    return 8 * s[0] * s[1] * s[2]
+
+
+def add_object(spec: mujoco.MjSpec, name: str, pos=(0.0, 0.0), yaw: float = 0.0, friction=(1.0, 0.005, 0.0001),
+               contype: int = 1, conaffinity: int = 1) -> mujoco.MjsBody:
+    """Add object ``name`` on a free joint, resting on a table whose top is ``z = 0``, at ``pos`` and ``yaw``.
+
+    The body is named ``"object"`` and its geom ``"object_geom"``, whatever the shape, so that environments
+    and notebooks can find it without knowing which object was chosen. Density is set so MuJoCo computes a
+    mass of ``MASS`` from the geometry.
+    """
+    shape = get_shape(name)
+    body = spec.worldbody.add_body(
+        name="object", pos=[pos[0], pos[1], shape.rest_height],
+        quat=[np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)],
+    )
+    body.add_freejoint(name="object_free")
+    size = list(shape.size) + [0.0] * (3 - len(shape.size))
+    body.add_geom(
+        name="object_geom", type=getattr(mujoco.mjtGeom, f"mjGEOM_{shape.geom.upper()}"), size=size,
+        quat=list(shape.quat), density=MASS / geom_volume(shape), friction=list(friction),
+        contype=contype, conaffinity=conaffinity, condim=4, rgba=[0.2, 0.5, 0.8, 1],
+    )
+    body.add_site(name="object_site", size=[0.004, 0, 0], rgba=[1, 1, 0, 0])
+    return body
