@@ -10,10 +10,15 @@ Modules, in the order the notebooks meet them:
 - ``constraints``: the paper's soft-constraint equation from MuJoCo's arrays.
 - ``contacts``: contact affinity, contact forces and friction.
 - ``rendering``: headless frames, taxels coloured by force, a rendering check.
+- ``objects``: the paper's matched-mass, matched-volume test objects.
+- ``hand``: the three-fingered tactile hand (after the Robotiq 3-Finger Gripper).
+- ``grasp_env``: the grasping task as a Gymnasium env, registered as ``tactile_tutorial/TactileGrasp-v0``.
+- ``baselines``: scripted floor (trust the estimate) and ceiling (oracle) policies.
 - ``exercises``: checkers for the notebooks' exercises, one module per notebook.
 """
 from tactile_tutorial import _gl  # noqa: F401  (must come before anything imports mujoco)
 from tactile_tutorial import rendering  # noqa: F401  (lets mediapy find the bundled ffmpeg)
+from tactile_tutorial import envs  # noqa: F401  (registers tactile_tutorial/TactileGrasp-v0)
 from tactile_tutorial.config import budget, fast_mode
 from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels, pad_spec
 from tactile_tutorial.tactile import TactileReader, add_sensor_noise, downsample, force_centroid, transform

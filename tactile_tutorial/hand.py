@@ -62,7 +62,7 @@ class HandConfig:
     """finger joint-position gain (N m / rad); the thumb gets twice this."""
     joint_range: tuple[float, float] = (-0.6, 1.2)
     """finger hinge range (rad); positive closes."""
-    wrist_kp: float = 400.0
+    wrist_kp: float = 2000.0
     wrist_yaw_kp: float = 20.0
 
     def __post_init__(self):
@@ -117,7 +117,7 @@ def add_hand(spec: mujoco.MjSpec, cfg: HandConfig = HandConfig(), pos=(0.0, 0.0,
     """Add the wrist stage and the hand to ``spec``; the palm's underside centre starts at ``pos``."""
     stage = spec.worldbody.add_body(name="hand", pos=list(pos), gravcomp=1.0)
     for name, axis in (("hand_x", [1, 0, 0]), ("hand_y", [0, 1, 0]), ("hand_z", [0, 0, 1])):
-        stage.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis, damping=40.0, armature=0.1)
+        stage.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis, damping=70.0, armature=0.1)
     stage.add_joint(name="hand_yaw", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1], damping=2.0,
                     armature=0.01)
     stage.add_geom(name="palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=list(cfg.palm_half), mass=0.3,
@@ -141,9 +141,12 @@ def hand_scene(cfg: HandConfig = HandConfig(), timestep: float = 0.002) -> mujoc
     world = spec.worldbody
     world.add_light(name="top", pos=[0, 0, 1.0], dir=[0, 0, -1], diffuse=[0.7, 0.7, 0.7])
     world.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.4, 0.4, 0.01],
-                   rgba=[0.85, 0.82, 0.75, 1], friction=[1, 0.005, 0.005],
+                   rgba=[0.85, 0.82, 0.75, 1], friction=[1, 0.005, 0.005], condim=6,
                    contype=TAXEL_BIT | LINK_BIT, conaffinity=TAXEL_BIT | LINK_BIT)
     world.add_camera(name="front", pos=[0.18, -0.3, 0.2], xyaxes=[0.86, 0.5, 0, -0.22, 0.38, 0.9])
     world.add_camera(name="side", pos=[0.32, 0.0, 0.16], xyaxes=[0, 1, 0, -0.45, 0, 0.9])
+    # condim 6 on the table gives object-table contacts rolling friction (a contact takes the larger
+    # condim of its two geoms), so a ball nudged by a finger stops instead of rolling away; the
+    # fingertip contacts keep the object's condim 4, which grips better under MuJoCo's pyramidal cone
     add_hand(spec, cfg)
     return spec

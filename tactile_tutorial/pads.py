@@ -12,9 +12,11 @@ Why these defaults (measured on this machine, see ``docs/notes.md``):
 - **Slide joints**, not touch sites on a rigid plate: a rigid plate touches the object at the few points
   MuJoCo's collision finds, so most sites read zero; compliant taxels each find their own contact and the
   pad reads a distributed force map (``mount="rigid"`` builds the rigid pad for comparison).
-- **Armature** on the slide joint and a **stiff contact** ``solref``: a bare 0.5 g taxel sank millimetres
-  into the object and overran its travel; armature adds inertia along the joint only, which slows the
-  taxel's fastest mode and keeps the contact stiff without a smaller time step.
+- **The inertia scale alpha = 10** (the paper's sim2real factor) and a **stiff contact** ``solref``: a bare
+  0.5 g taxel sank ~3 mm into the object and its spring sat at the edge of stability at a 2 ms step; at 5 g
+  the sink is ~0.5 mm (``tests/test_pads.py`` checks it). Armature would also slow the spring,
+  but MuJoCo's constraint softness estimate for a simple body ignores armature, which makes the contact
+  *softer* than its solref (notebook 01 measures it).
 - **Sparse Jacobian and radian angles** (``configure_for_taxels``): MuJoCo's automatic choice turns dense
   below 60 degrees of freedom, and a 50-taxel gripper ran up to 8x slower dense.
 
@@ -55,14 +57,17 @@ class TaxelPadConfig:
     """taxel mass before the inertia scale alpha (kg)."""
     stiffness: float = 400.0
     """slide-joint spring stiffness k_j (N/m): a steady force F deflects the taxel by F / k_j."""
-    damping: float = 0.1
-    """slide-joint damping b_j (N s/m)."""
+    damping: float = 1.0
+    """slide-joint damping b_j (N s/m); the default damps the 5 g taxel at a ratio of about 0.35."""
     range: tuple[float, float] = (-0.0015, 0.0005)
     """slide-joint travel (m) along the normal: the paper's "motion constraint"; must contain 0."""
-    armature: float = 0.01
-    """extra inertia along the slide joint (kg); keeps a light taxel from sinking into what it touches."""
-    alpha: float = 1.0
-    """the paper's sim2real inertia scale: multiplies the taxel body's mass and inertia tensor."""
+    armature: float = 0.0
+    """extra inertia along the slide joint (kg). MuJoCo's contact softness estimate ignores it for a
+    taxel body, so armature makes contacts softer than their solref says (notebook 01); prefer alpha."""
+    alpha: float = 10.0
+    """the paper's sim2real inertia scale: multiplies the taxel body's mass and inertia tensor. A real
+    taxel is ~0.5 g; simulated at 10x that, its spring is stable at a 2 ms step (h omega = 0.57) and an
+    object sinks ~0.5 mm into it instead of ~3 mm, while its force reading is unchanged at rest."""
     contype: int = 1
     """contact type bits of the taxel geoms (see notebook 02)."""
     conaffinity: int = 1
@@ -198,7 +203,8 @@ def add_taxel_pad(
         x, y = taxel_positions(config)[i, j]
         tname = taxel_name(name, i, j)
         holder = pad if config.mount == "rigid" else pad.add_body(
-            name=tname, pos=[x, y, config.size], mass=mass, inertia=[inertia] * 3, explicitinertial=True
+            name=tname, pos=[x, y, config.size], mass=mass, inertia=[inertia] * 3, explicitinertial=True,
+            ipos=[0, 0, 0], iquat=[1, 0, 0, 0],
         )
         local = [x, y, config.size] if config.mount == "rigid" else [0, 0, 0]
         if config.mount == "slide":

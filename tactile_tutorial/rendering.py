@@ -114,24 +114,3 @@ def record_with_taxels(model: mujoco.MjModel, data: mujoco.MjData, reader: Tacti
     finally:
         model.geom_rgba[gids] = saved
     return frames, np.asarray(images)
-
-
-def ensure_ffmpeg() -> str | None:
-    """Point mediapy at an ffmpeg binary so ``mediapy.show_video`` can encode; returns its path.
-
-    mediapy looks for ``ffmpeg`` on the PATH; where there is none (as on a bare Debian image) the
-    ``imageio-ffmpeg`` package ships one. Returns None when neither is available.
-    """
-    import shutil
-
-    import mediapy
-
-    path = shutil.which("ffmpeg")
-    if path is None:
-        try:
-            import imageio_ffmpeg
-        except ImportError:
-            return None
-        path = imageio_ffmpeg.get_ffmpeg_exe()
-    mediapy.set_ffmpeg(path)
-    return path

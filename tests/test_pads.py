@@ -68,7 +68,7 @@ def test_slide_pad_reads_the_weight_resting_on_it_and_spreads_it():
 
 
 def test_alpha_scales_taxel_mass_and_inertia():
-    base = tt.pad_spec(tt.TaxelPadConfig()).compile()
+    base = tt.pad_spec(tt.TaxelPadConfig(alpha=1.0)).compile()
     heavy = tt.pad_spec(tt.TaxelPadConfig(alpha=3.0)).compile()
     bid = mujoco.mj_name2id(base, mujoco.mjtObj.mjOBJ_BODY, "pad_taxel_1_1")
     assert heavy.body_mass[bid] == pytest.approx(3 * base.body_mass[bid])
@@ -96,3 +96,27 @@ def test_bad_quat_is_rejected():
     spec = tt.configure_for_taxels(mujoco.MjSpec())
     with pytest.raises(ValueError, match="quat"):
         tt.add_taxel_pad(spec, spec.worldbody, quat=[0, 0, 0, 0])
+
+
+def test_a_2_newton_press_sinks_less_than_a_millimetre_into_the_taxels():
+    config = tt.TaxelPadConfig()
+    model, data = pressed_pad(config, mass=2.0 / 9.81, half=0.01)
+    step_checked(model, data, 2000)
+    bottom = data.body("presser").xpos[2] - 0.005
+    tops = [data.body(f"pad_taxel_{i}_{j}").xpos[2] + config.size for i, j in np.ndindex(config.shape)]
+    assert 0 < np.mean(tops) - bottom < 1e-3
+
+
+def test_taxel_spring_is_stable_at_the_default_step():
+    config = tt.TaxelPadConfig()
+    omega = np.sqrt(config.stiffness / (config.alpha * config.mass + config.armature))
+    assert omega * 0.002 < 1.0
+
+
+def test_taxel_body_is_centred_and_round_trips_through_xml():
+    spec = tt.pad_spec()
+    model = spec.compile()
+    bid = model.body("pad_taxel_1_1").id
+    assert np.allclose(model.body_ipos[bid], 0)
+    again = mujoco.MjModel.from_xml_string(spec.to_xml())
+    assert again.nbody == model.nbody and np.isclose(again.body_mass[bid], model.body_mass[bid])

@@ -1,0 +1,142 @@
+import re
+
+import gymnasium
+import mujoco
+import numpy as np
+import pytest
+
+import tactile_tutorial as tt
+from tactile_tutorial.baselines import oracle_policy, planned_pose_policy, run_episode
+from tactile_tutorial.grasp_env import TactileGraspEnv
+
+
+@pytest.fixture(scope="module")
+def env():
+    return TactileGraspEnv(object="all")
+
+
+@pytest.fixture(scope="module")
+def env_no_touch():
+    return TactileGraspEnv(object="all", touch=False)
+
+
+def test_registered_and_made_by_id():
+    made = gymnasium.make(tt.envs.ENV_ID, object="sphere", touch=False)
+    assert made.observation_space.shape == (21,)
+    made.close()
+
+
+def test_docstring_tables_match_the_spaces(env, env_no_touch):
+    doc = TactileGraspEnv.__doc__
+    assert f"Box(-1, 1, ({env.action_space.shape[0]},), float32)" in doc
+    obs_table = doc.split("## Observation Space")[1].split("k is the number")[0]
+    rows = re.findall(r"^\s*\| (\w+) (\(touch only\) )?\|[^|]*\| ([^|]+?) \|\s*$", obs_table, re.M)
+    k = 9
+    rows = [row for row in rows if row[0] != "slice"]  # the header
+    sizes = {name: eval(size.replace("x", "*"), {"k": k}) for name, _, size in rows}
+    touch_only = {name for name, flag, _ in rows if flag}
+    assert sizes == {n: s.stop - s.start for n, s in env.observation_slices.items()}
+    assert sum(sizes.values()) == env.observation_space.shape[0]
+    assert sum(v for n, v in sizes.items() if n not in touch_only) == env_no_touch.observation_space.shape[0]
+    action_rows = doc.split("## Action Space")[1].split("## Observation Space")[0]
+    assert "| 4-9 |" in action_rows and "| 0-2 |" in action_rows and "| 3 |" in action_rows
+
+
+def test_passes_gymnasium_and_sb3_env_checkers():
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    check_env(TactileGraspEnv(object="sphere"), skip_render_check=True)
+    sb3_check_env(TactileGraspEnv(object="cuboid", touch=False))
+
+
+def test_reward_is_the_sum_of_its_named_terms_every_step(env):
+    env.reset(seed=3, options={"object": "capsule"})
+    names = {"contact", "hand_displacement", "finger_deviation", "object_position", "object_orientation",
+             "lift", "success"}
+    rng = np.random.default_rng(0)
+    done = False
+    while not done:
+        _, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, 10))
+        assert set(info["reward_terms"]) == names
+        assert reward == pytest.approx(sum(info["reward_terms"].values()), abs=1e-12)
+        done = terminated or truncated
+
+
+def test_same_seed_same_observations(env):
+    def rollout():
+        obs, _ = env.reset(seed=11)
+        out = [obs]
+        for t in range(env.max_episode_steps):
+            obs, *_ = env.step(np.full(10, 0.3 * np.sin(t)))
+            out.append(obs)
+        return np.array(out)
+
+    assert np.array_equal(rollout(), rollout())
+
+
+def test_touch_arm_sees_everything_the_no_touch_arm_sees_plus_touch(env, env_no_touch):
+    a, _ = env.reset(seed=5)
+    b, _ = env_no_touch.reset(seed=5)
+    assert np.array_equal(a[: b.shape[0]], b)
+    for _ in range(env.phase_lengths[0]):
+        a, *_ = env.step(np.zeros(10))
+        b, *_ = env_no_touch.step(np.zeros(10))
+    assert np.array_equal(a[: b.shape[0]], b)
+    assert a[env.observation_slices["tactile_held"]].any(), "the probe's readings are held"
+
+
+def test_episode_truncates_at_the_end_of_the_schedule(env):
+    env.reset(seed=0)
+    for t in range(env.max_episode_steps):
+        _, _, terminated, truncated, info = env.step(np.zeros(10))
+        assert truncated == (t == env.max_episode_steps - 1) or terminated
+    assert "is_success" in info
+
+
+def test_physics_blow_up_ends_the_episode_with_a_flag_instead_of_crashing(env):
+    env.reset(seed=0)
+    env.unwrapped.data.qvel[:] = 1e12
+    _, reward, terminated, truncated, info = env.step(np.zeros(10))
+    assert terminated and not truncated and info["physics_error"] and reward == 0.0
+    env.reset(seed=1)  # and the env is usable again
+    _, _, _, _, info = env.step(np.zeros(10))
+    assert not info["physics_error"]
+
+
+BAD = [
+    (dict(object="cone"), "object='cone'.*column"),
+    (dict(pose_noise=(-0.01, 0, 0)), "pose_noise"),
+    (dict(tactile_stride=3), "stride=3.*\\[1, 2\\]"),
+    (dict(probe_gain=0.0), "probe_gain=0.0"),
+    (dict(grasp_steps=0), "grasp_steps=0"),
+    (dict(render_mode="human"), "render_mode='human'"),
+    (dict(yaw_noise=-1), "yaw_noise=-1"),
+]
+
+
+@pytest.mark.parametrize("kwargs, message", BAD, ids=[str(k) for k, _ in BAD])
+def test_bad_arguments_say_what_is_allowed(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        TactileGraspEnv(**kwargs)
+
+
+def test_render_shows_taxels_coloured_by_force():
+    env = TactileGraspEnv(object="cuboid", render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(env.phase_lengths[0]):
+        env.step(np.zeros(10))
+    frame = env.render()
+    assert frame.shape == (360, 480, 3) and frame.std() > 5
+    rgba = env.unwrapped.model.geom_rgba
+    taxels = [g for g in range(env.unwrapped.model.ngeom) if "_taxel_" in (env.unwrapped.model.geom(g).name)]
+    assert (rgba[taxels, 1] < 0.8).any(), "pressed taxels are recoloured"
+    env.close()
+
+
+def test_oracle_lifts_where_trusting_the_estimate_fails(env):
+    # a 2.5 cm error across the pads: the planned grasp misses the column, the oracle re-centres
+    options = {"object": "column", "pose_error": [0.025, 0.0, 0.0, 0.0]}
+    assert not run_episode(env, planned_pose_policy, 0, options)["is_success"]
+    result = run_episode(env, oracle_policy, 0, options)
+    assert result["is_success"] and result["object_height"] > 0.05
