@@ -13,8 +13,16 @@ Two details that trip people up (both checked in notebook 01):
 
 - MuJoCo stores ``K = 1 / (dmax^2 timeconst^2 dampratio^2)`` in ``efc_KBIP[:, 0]``; the ``k`` of the equation
   is ``d * K``, as in MuJoCo's documentation. Using the stored ``K`` as ``k`` leaves a ~13 % mismatch.
-- The equation is exact for a constraint row that is decoupled from the others (one frictionless contact, a
-  single joint limit). Coupled rows share MuJoCo's regulariser only approximately.
+- MuJoCo does not solve the equation with the exact inverse inertia along the row, ``A = J M^-1 J^T``: its
+  regulariser is ``R = (1 - d) / d * Ahat`` with ``Ahat = efc_diagA``, an estimate built once from
+  ``body_invweight0`` / ``dof_invweight0`` at ``qpos0``. For a "simple" body (``model.body_simple``, e.g. a
+  taxel built by ``pads.py``) that estimate is ``1 / mass`` and ignores joint armature, so armature makes
+  ``Ahat > A`` and the contact softer than its ``solimp``. The equation holds exactly (~1e-16) when
+  ``Ahat == A`` (for a taxel: no armature) and the row is decoupled from the others (one frictionless contact,
+  or a single joint limit).
+  Otherwise the exact statements are ``a1 = a0 + A f`` with ``f = efc_force`` and, for a decoupled row, the
+  paper's equation with the *effective* impedance ``d_eff = A / (A + R)`` (``exact_impedance``). For
+  ``Ahat == A``, ``d_eff == d``.
 
 A slide-joint taxel's own spring (``stiffness``, ``damping`` of the joint) is *not* a constraint: it is a
 passive force, already inside ``a0``. The equation describes how the taxel meets the object and its travel
@@ -90,6 +98,12 @@ class ConstraintDynamics:
     """reference acceleration as MuJoCo stored it, ``efc_aref``."""
     type: np.ndarray
     """``mjtConstraint`` of each row."""
+    force: np.ndarray = None
+    """constraint force along the row, ``efc_force``."""
+    R: np.ndarray = None
+    """MuJoCo's regulariser, ``efc_R = (1 - d) / d * efc_diagA``."""
+    diagA: np.ndarray = None
+    """MuJoCo's estimate of the row's inverse inertia ``(J M^-1 J^T)_ii``, ``efc_diagA``."""
 
     @property
     def lhs(self) -> np.ndarray:
@@ -101,10 +115,17 @@ class ConstraintDynamics:
         """``(1 - d) a0``."""
         return (1 - self.d) * self.a0
 
-    def relative_residual(self) -> np.ndarray:
-        """``|lhs - rhs| / max(|a1|, |a0|)`` per row: ~1e-15 where the equation holds exactly."""
+    def relative_residual(self, d=None) -> np.ndarray:
+        """``|lhs - rhs| / max(|a1|, |a0|)`` per row: ~1e-15 where the equation holds exactly.
+
+        ``d`` replaces the impedance in the equation (e.g. ``exact_impedance(model, data)``); ``b`` and ``k``
+        stay MuJoCo's, so ``a_ref = -b v - k r`` is unchanged.
+        """
+        d = self.d if d is None else np.asarray(d, dtype=float)
+        lhs = self.a1 + d * (self.b * self.v + self.k * self.r)
+        rhs = (1 - d) * self.a0
         scale = np.maximum(np.maximum(np.abs(self.a1), np.abs(self.a0)), 1e-12)
-        return np.abs(self.lhs - self.rhs) / scale
+        return np.abs(lhs - rhs) / scale
 
 
 def constraint_dynamics(model: mujoco.MjModel, data: mujoco.MjData) -> ConstraintDynamics:
@@ -131,4 +152,56 @@ def constraint_dynamics(model: mujoco.MjModel, data: mujoco.MjData) -> Constrain
         k=d * kbip[:, 0],
         aref=np.array(data.efc_aref[:n]),
         type=np.array(data.efc_type[:n]),
+        force=np.array(data.efc_force[:n]),
+        R=np.array(data.efc_R[:n]),
+        diagA=np.array(data.efc_diagA[:n]),
     )
+
+
+def constraint_jacobian(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """The constraint Jacobian ``J`` as a dense ``(nefc, nv)`` array, for dense and sparse models alike."""
+    n, nv = data.nefc, model.nv
+    jac = np.zeros((n, nv))
+    if n:
+        unit = np.zeros(nv)
+        column = np.zeros(n)
+        for i in range(nv):
+            unit[:] = 0
+            unit[i] = 1
+            mujoco.mj_mulJacVec(model, data, column, unit)
+            jac[:, i] = column
+    return jac
+
+
+def inverse_inertia(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """``A = J M^-1 J^T`` (``nefc x nefc``), exact, including joint armature; ``efc_diagA`` estimates its diagonal.
+
+    Uses MuJoCo's factorised mass matrix (``mj_solveM``), so call it after ``mj_forward``.
+    """
+    jac = constraint_jacobian(model, data)
+    if not jac.size:
+        return np.zeros((data.nefc, data.nefc))
+    minv_jt = np.zeros_like(jac)
+    mujoco.mj_solveM(model, data, minv_jt, jac)  # rows of jac are vectors: M x = J_i
+    return jac @ minv_jt.T
+
+
+def exact_impedance(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """``d_eff = A_ii / (A_ii + R_i)`` per row: the impedance MuJoCo's solution actually realises.
+
+    For a row decoupled from the others, ``a1 = (1 - d_eff) a0 + d_eff a_ref`` holds exactly; ``d_eff``
+    equals MuJoCo's ``d`` only where ``efc_diagA`` equals the exact ``A_ii``.
+    """
+    diag = np.diag(inverse_inertia(model, data))
+    return diag / (diag + np.array(data.efc_R[: data.nefc]))
+
+
+def force_residual(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """``|a1 - (a0 + A f)| / max(|a1|, |a0|)`` per row, with ``f = efc_force``: ~1e-15 for every row.
+
+    This is what the constraint force does, exactly, for coupled rows too.
+    """
+    cd = constraint_dynamics(model, data)
+    predicted = cd.a0 + inverse_inertia(model, data) @ cd.force
+    scale = np.maximum(np.maximum(np.abs(cd.a1), np.abs(cd.a0)), 1e-12)
+    return np.abs(cd.a1 - predicted) / scale
