@@ -1,0 +1,3 @@
+from tactile_tutorial.cli import main
+
+main()

@@ -1,0 +1,100 @@
+"""What each arm's observation is worth before any RL: the information bound.
+
+At the decision point (the first step of the recenter phase) the policy must know where the object really is
+to re-centre the hand. This module measures how well that correction can be recovered from what each arm
+observes there (a regression fitted on one set of seeded episodes and scored on another), and how often a
+simple controller that re-centres on the prediction succeeds. The gap between the arms is what touch is worth
+in this task; a learned policy of either arm should reach at least its arm's bound.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tactile_tutorial.baselines import success_rate
+from tactile_tutorial.grasp_env import PHASES, TactileGraspEnv
+
+RECENTER = PHASES.index("recenter")
+
+
+def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0):
+    """Observations at the first recenter step and the hand correction (x, y) that would centre the grasp.
+
+    The default motion runs with no correction up to that step, as it does for any policy that has not yet
+    acted. Returns ``(X, Y, objects)``.
+    """
+    X, Y, names = [], [], []
+    for episode in range(n_episodes):
+        obs, info = env.reset(seed=seed + episode)
+        while env.phase_of_step[env._step] < RECENTER:
+            obs, _, terminated, truncated, info = env.step(np.zeros(env.action_space.shape, np.float32))
+            if terminated or truncated:
+                break
+        X.append(obs)
+        Y.append(env.grasp_correction_to_truth()[:2])
+        names.append(info["object"])
+    return np.asarray(X, dtype=float), np.asarray(Y), names
+
+
+@dataclass
+class RidgeModel:
+    """Quadratic-feature ridge regression on standardised observations: small, fast and deterministic."""
+
+    mean: np.ndarray
+    scale: np.ndarray
+    weights: np.ndarray
+
+    @staticmethod
+    def features(z: np.ndarray) -> np.ndarray:
+        return np.concatenate([z, z**2, np.ones((len(z), 1))], axis=1)
+
+    @classmethod
+    def fit(cls, X: np.ndarray, Y: np.ndarray, ridge: float = 1.0) -> "RidgeModel":
+        mean, scale = X.mean(axis=0), X.std(axis=0) + 1e-9
+        F = cls.features((X - mean) / scale)
+        weights = np.linalg.solve(F.T @ F + ridge * np.eye(F.shape[1]), F.T @ Y)
+        return cls(mean, scale, weights)
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        z = np.clip((np.atleast_2d(X) - self.mean) / self.scale, -10, 10)
+        return self.features(z) @ self.weights
+
+
+def r_squared(Y: np.ndarray, prediction: np.ndarray) -> np.ndarray:
+    """Per output column: 1 - residual variance / variance."""
+    return 1 - ((Y - prediction) ** 2).mean(axis=0) / Y.var(axis=0)
+
+
+class RecenterController:
+    """Re-centre the hand on a model's prediction during the recenter phase; no other correction."""
+
+    def __init__(self, model: RidgeModel):
+        self.model = model
+        self._target = None
+
+    def __call__(self, obs, env: TactileGraspEnv) -> np.ndarray:
+        action = np.zeros(env.action_space.shape, dtype=np.float32)
+        if env.phase_of_step[env._step] == RECENTER:
+            if self._target is None or env._step == sum(env.phase_lengths[:RECENTER]):
+                self._target = self.model.predict(obs)[0]
+            remaining = self._target - env._hand_correction[:2]
+            action[:2] = np.clip(remaining / env.action_scale[:2], -1.0, 1.0)
+        return action
+
+
+def information_bound(touch: bool, n_fit: int = 600, n_eval: int = 100, seed: int = 0, **env_kwargs) -> dict:
+    """Fit on ``n_fit`` episodes (seeds from ``seed + 10**6``), score R^2 and controller success on others.
+
+    Returns ``{"r2": (x, y), "success": {object: rate}, "model": RidgeModel}``. The fitting seeds are
+    disjoint from the evaluation seeds ``seed .. seed + n_eval - 1`` used everywhere else.
+    """
+    env = TactileGraspEnv(touch=touch, **env_kwargs)
+    X, Y, _ = decision_point_dataset(env, n_fit, seed=seed + 10**6)
+    model = RidgeModel.fit(X, Y)
+    X_test, Y_test, _ = decision_point_dataset(env, max(n_eval, 50), seed=seed)
+    return {
+        "r2": tuple(r_squared(Y_test, model.predict(X_test))),
+        "success": success_rate(env, RecenterController(model), env.objects, n_eval, seed=seed),
+        "model": model,
+    }

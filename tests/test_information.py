@@ -1,0 +1,39 @@
+import numpy as np
+
+from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.information import RecenterController, RidgeModel, decision_point_dataset, r_squared
+
+
+def test_ridge_recovers_a_quadratic_relation():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(400, 3))
+    Y = np.c_[2 * X[:, 0] - X[:, 1] ** 2, X[:, 2]]
+    model = RidgeModel.fit(X[:300], Y[:300], ridge=1e-6)
+    assert (r_squared(Y[300:], model.predict(X[300:])) > 0.999).all()
+
+
+def test_decision_point_is_the_first_recenter_step_and_targets_are_the_true_correction():
+    env = TactileGraspEnv(object="column")
+    X, Y, names = decision_point_dataset(env, 4, seed=0)
+    assert X.shape == (4, env.observation_space.shape[0]) and names == ["column"] * 4
+    phase = X[:, env.observation_slices["phase"]]
+    assert (phase[:, 2] == 1).all() and (phase[:, -1] == 0).all()
+    # the column is round and barely moved by the gentle probe: the correction is minus the estimate error
+    errors = np.array([env.reset(seed=s)[1]["pose_error"][:2] for s in range(4)])
+    assert np.allclose(Y, -errors, atol=0.005)
+
+
+def test_a_perfect_prediction_recenters_like_the_oracle():
+    env = TactileGraspEnv(object="column")
+
+    class Truth:
+        def predict(self, obs):
+            return env.grasp_correction_to_truth()[None, :2]
+
+    controller = RecenterController(Truth())
+    obs, _ = env.reset(seed=0, options={"pose_error": [0.025, 0.0, 0.0, 0.0]})
+    done = False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(controller(obs, env))
+        done = terminated or truncated
+    assert info["is_success"]

@@ -1,0 +1,81 @@
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from tactile_tutorial.evaluation import ObservationMismatch, compare_arms, load_policy, wilson_interval
+from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.training import TrainConfig, converged_at, train
+
+TINY = dict(total_steps=512, n_envs=2, n_steps=128, batch_size=128, n_epochs=1, checkpoint_every=256,
+            n_validation=1, objects=("column",))
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    train(TrainConfig(touch=True, seed=0, **TINY), out, progress_bar=False)
+    return out
+
+
+def test_a_run_leaves_checkpoints_logs_and_no_temporary_files(run):
+    names = {p.name for p in run.iterdir()}
+    assert {"checkpoint.zip", "vecnormalize.pkl", "best.zip", "state.json", "episodes.csv", "progress.csv",
+            "validation.csv"} <= names
+    assert not [n for n in names if ".tmp" in n]
+    state = json.loads((run / "state.json").read_text())
+    assert state["steps"] == 512 and state["versions"]["torch"].startswith("2.13.0")
+    with open(run / "episodes.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert rows and {"return", "is_success", "contact", "hand_displacement", "lift", "success"} <= set(rows[0])
+    for row in rows:
+        terms = sum(float(row[k]) for k in row if k not in ("step", "object", "return", "is_success", "physics_error"))
+        assert float(row["return"]) == pytest.approx(terms)
+
+
+def test_resume_continues_from_the_checkpoint_without_duplicating_log_rows(run):
+    before = json.loads((run / "state.json").read_text())["steps"]
+    train(TrainConfig(touch=True, seed=0, **{**TINY, "total_steps": 768}), run, progress_bar=False)
+    state = json.loads((run / "state.json").read_text())
+    assert before == 512 and state["steps"] == 768
+    with open(run / "validation.csv") as f:
+        steps = [int(r["step"]) for r in csv.DictReader(f)]
+    assert steps == sorted(set(steps)) == [256, 512, 768]
+
+
+def test_resume_refuses_a_different_config(run):
+    with pytest.raises(ValueError, match="another config"):
+        train(TrainConfig(touch=False, seed=0, **TINY), run, progress_bar=False)
+
+
+def test_loading_a_checkpoint_into_the_other_arm_says_which_shapes(run):
+    with pytest.raises(ObservationMismatch, match=r"\(84,\) \(touch arm\).*\(21,\)"):
+        load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=False))
+    assert load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=True)) is not None
+
+
+def test_bad_config_is_rejected():
+    with pytest.raises(ValueError, match="n_envs=0"):
+        TrainConfig(n_envs=0)
+
+
+def test_convergence_criterion():
+    steps = np.arange(0, 200_000, 100)
+    returns = np.where(steps < 80_000, steps / 1000.0, 80.0) + np.random.default_rng(0).normal(0, 0.5, len(steps))
+    at = converged_at(steps, returns, window=5_000, smooth=50)
+    assert at is not None and 78_000 <= at <= 90_000
+    # still rising by more than 5 % of itself per 20k-step window: never converged
+    assert converged_at(steps, steps / 1000.0 + 1, window=20_000, smooth=50) is None
+    # the criterion is relative: the same ramp passes once a window's rise is under 5 % of the return
+    assert converged_at(steps, steps / 1000.0 + 1, window=5_000, smooth=50) == pytest.approx(100_000, abs=2_000)
+    with pytest.raises(ValueError, match="window=500"):
+        converged_at(steps, returns, window=500)
+
+
+def test_statistics():
+    low, high = wilson_interval(95, 100)
+    assert 0.88 < low < 0.89 and 0.97 < high < 0.98
+    assert wilson_interval(100, 100)[1] == 1.0 and wilson_interval(0, 100)[0] == 0.0
+    assert compare_arms(95, 100, 80, 100)["p_fisher"] < 0.01
+    assert compare_arms(80, 100, 80, 100)["p_fisher"] > 0.5
