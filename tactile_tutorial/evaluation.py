@@ -35,11 +35,12 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv):
     model = PPO.load(path, device="cpu")
     want, got = model.observation_space.shape, env.observation_space.shape
     if want != got:
-        arm = {84: "touch", 21: "no-touch"}
+        shared = env.observation_slices["phase"].stop  # what both arms observe; touch adds to it
+        arm = "no-touch" if want == (shared,) else "touch"
         raise ObservationMismatch(
-            f"checkpoint {path.name} expects observations of shape {want} ({arm.get(want[0], 'unknown')} arm) "
-            f"but the env gives {got} (touch={env.touch}); load it into TactileGraspEnv(touch="
-            f"{want != (21,)}) or pick the other arm's checkpoint")
+            f"checkpoint {path.name} expects observations of shape {want} ({arm} arm) but the env gives "
+            f"{got} (touch={env.touch}); load it into TactileGraspEnv(touch={arm == 'touch'}) with the "
+            "same pads and stride, or pick the other arm's checkpoint")
     return model
 
 

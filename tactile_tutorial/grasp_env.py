@@ -49,7 +49,7 @@ class TactileGraspEnv(gym.Env):
     """Grasp and lift an object with a three-fingered tactile hand, from a wrong estimate of its pose.
 
     ## Description
-    The hand (``tactile_tutorial.hand``: after the Robotiq 3-Finger Gripper, a 3x3 taxel pad on each
+    The hand (``tactile_tutorial.hand``: after the Robotiq 3-Finger Gripper, a 3x5 taxel pad on each
     fingertip) starts at the grasp pose *planned from a noisy estimate* of the object's pose, with its
     fingers open. Each episode follows a fixed schedule of phases; a default motion does the grasp, and the
     policy's actions are corrections on top of it:
@@ -94,7 +94,8 @@ class TactileGraspEnv(gym.Env):
     | tactile_held (touch only) | the same readings, held from the last probe step | 3 x k |
     | contact_held (touch only) | per pad: force centroid (x, y in pitches) and total force, held | 9 |
 
-    k is the number of taxels per pad after ``tactile_stride`` (9 for a 3x3 pad at stride 1, 4 at stride 2).
+    k is the number of taxels per pad after ``tactile_stride`` (15 for the default 3x5 pad at stride 1, 6 at
+    stride 2).
     Readings are ``log1p(F / 0.1 N)``. ``env.unwrapped.observation_slices`` names each slice.
 
     ## Rewards
@@ -134,6 +135,7 @@ class TactileGraspEnv(gym.Env):
     ``object`` (a name, a list of names, or "paper"/"all"), ``touch``, ``pose_noise``, ``yaw_noise``,
     ``estimate_jitter``, ``tactile_stride``, the phase lengths, ``probe_gain``, ``reward`` (RewardWeights),
     ``frame_skip``, ``max_hand_step``, ``max_yaw_step``, ``max_finger_step``, ``success_height``,
+    ``hand_phases`` and ``finger_phases`` (the phases in which the hand and finger actions take effect),
     ``render_mode`` ("rgb_array"), ``hand`` (HandConfig).
 
     ## Version History
@@ -146,7 +148,7 @@ class TactileGraspEnv(gym.Env):
         self,
         object: str | list[str] | tuple[str, ...] = "paper",
         touch: bool = True,
-        pose_noise: tuple[float, float, float] = (0.015, 0.003, 0.003),
+        pose_noise: tuple[float, float, float] = (0.01, 0.003, 0.003),
         yaw_noise: float = 0.1,
         estimate_jitter: float = 0.0,
         tactile_stride: int = 1,
@@ -165,6 +167,8 @@ class TactileGraspEnv(gym.Env):
         success_height: float = 0.05,
         workspace: float = 0.03,
         grasp_height_offset: float = -0.006,
+        hand_phases: tuple[str, ...] = PHASES,
+        finger_phases: tuple[str, ...] = PHASES,
         render_mode: str | None = None,
         hand: HandConfig = HandConfig(),
     ):
@@ -192,6 +196,11 @@ class TactileGraspEnv(gym.Env):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode={render_mode!r} is invalid: allowed: None or 'rgb_array'")
         check_stride(hand.pad.shape, tactile_stride)
+        for name, phases in (("hand_phases", hand_phases), ("finger_phases", finger_phases)):
+            if isinstance(phases, str) or not set(phases) <= set(PHASES):
+                raise ValueError(f"{name}={phases!r} is invalid: allowed: a tuple of phases from {list(PHASES)}")
+        self._hand_mask = np.array([p in hand_phases for p in PHASES], dtype=float)
+        self._finger_mask = np.array([p in finger_phases for p in PHASES], dtype=float)
 
         self.touch = bool(touch)
         self.pose_noise, self.yaw_noise, self.estimate_jitter = noise, float(yaw_noise), float(estimate_jitter)
@@ -363,9 +372,11 @@ class TactileGraspEnv(gym.Env):
         m.actuator_gainprm[self._act_finger, 0] = gain
         m.actuator_biasprm[self._act_finger, 1] = -gain
 
-        # targets = the default motion + the policy's accumulated corrections
-        self._hand_correction += action[:4]
-        self._finger_correction = np.clip(self._finger_correction + action[4:], -0.5, 0.5)
+        # targets = the default motion + the policy's accumulated corrections (in the phases it may act)
+        phase_id = self.phase_of_step[self._step]
+        self._hand_correction += action[:4] * self._hand_mask[phase_id]
+        self._finger_correction = np.clip(self._finger_correction + action[4:] * self._finger_mask[phase_id],
+                                          -0.5, 0.5)
         finger_target = self._default_finger_targets(phase) + self._finger_correction
         d.ctrl[self._act_wrist] = self._planned_now() + self._hand_correction
         d.ctrl[self._act_finger] = finger_target
@@ -392,6 +403,7 @@ class TactileGraspEnv(gym.Env):
             terms = {k: 0.0 for k in terms}
         obs = self._observation(forces)
         info = self._info(terms=terms, physics_error=physics_error, is_success=success, forces=forces)
+        info["phase"] = phase  # the phase of the step just taken (reset reports the first one)
         return obs, float(sum(terms.values())), terminated, bool(truncated and not terminated), info
 
     def _hold(self, forces):

@@ -47,8 +47,9 @@ FINGER_JOINTS = tuple(j for f in FINGERS for j in finger_joints(f))
 class HandConfig:
     """Geometry and control gains of the hand (SI units)."""
 
-    pad: TaxelPadConfig = field(default_factory=lambda: TaxelPadConfig(rows=3, cols=3, pitch=0.005))
-    """the fingertip pads."""
+    pad: TaxelPadConfig = field(default_factory=lambda: TaxelPadConfig(rows=3, cols=5, pitch=0.0045))
+    """the fingertip pads: 3 rows (along the finger) x 5 columns (across it, along x: the axis whose pose
+    error only touch can see), 4.5 mm apart, so a contact up to ~1 cm off the pad centre is located."""
     palm_half: tuple[float, float, float] = (0.045, 0.05, 0.01)
     """palm half-sizes."""
     finger_spread: float = 0.0125
@@ -139,7 +140,8 @@ def hand_scene(cfg: HandConfig = HandConfig(), timestep: float = 0.002) -> mujoc
     spec = configure_for_taxels(mujoco.MjSpec(), timestep=timestep)
     spec.modelname = "tactile_hand"
     world = spec.worldbody
-    world.add_light(name="top", pos=[0, 0, 1.0], dir=[0, 0, -1], diffuse=[0.7, 0.7, 0.7])
+    # no shadows: they hide the force-coloured taxels and make a frame ~5x slower to render
+    world.add_light(name="top", pos=[0, 0, 1.0], dir=[0, 0, -1], diffuse=[0.7, 0.7, 0.7], castshadow=False)
     world.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.4, 0.4, 0.01],
                    rgba=[0.85, 0.82, 0.75, 1], friction=[1, 0.005, 0.005], condim=6,
                    contype=TAXEL_BIT | LINK_BIT, conaffinity=TAXEL_BIT | LINK_BIT)

@@ -39,7 +39,9 @@ SHAPES: dict[str, ObjectShape] = {
     for s in (
         ObjectShape("column", "cylinder", (0.020, 0.026), 0.026, round=True),
         ObjectShape("capsule", "capsule", (0.018, 0.0201), 0.018, quat=_LYING),
-        ObjectShape("ellipsoid", "ellipsoid", (0.032, 0.022, 0.0222), 0.0222),
+        # lying on its shortest semi-axis: resting on the middle one (curvature radius b^2/c just under its
+        # centre height c) it is unstable and rolls off a 3 degree tilt
+        ObjectShape("ellipsoid", "ellipsoid", (0.032, 0.0222, 0.022), 0.022),
         ObjectShape("sphere", "sphere", (0.025,), 0.025, round=True),
         ObjectShape("cuboid", "box", (0.02015, 0.02015, 0.02015), 0.02015),
     )

@@ -31,7 +31,7 @@ def test_docstring_tables_match_the_spaces(env, env_no_touch):
     assert f"Box(-1, 1, ({env.action_space.shape[0]},), float32)" in doc
     obs_table = doc.split("## Observation Space")[1].split("k is the number")[0]
     rows = re.findall(r"^\s*\| (\w+) (\(touch only\) )?\|[^|]*\| ([^|]+?) \|\s*$", obs_table, re.M)
-    k = 9
+    k = env.hand_config.pad.rows * env.hand_config.pad.cols
     rows = [row for row in rows if row[0] != "slice"]  # the header
     sizes = {name: eval(size.replace("x", "*"), {"k": k}) for name, _, size in rows}
     touch_only = {name for name, flag, _ in rows if flag}

@@ -50,7 +50,7 @@ def test_resume_refuses_a_different_config(run):
 
 
 def test_loading_a_checkpoint_into_the_other_arm_says_which_shapes(run):
-    with pytest.raises(ObservationMismatch, match=r"\(84,\) \(touch arm\).*\(21,\)"):
+    with pytest.raises(ObservationMismatch, match=r"\(120,\) \(touch arm\).*\(21,\)"):
         load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=False))
     assert load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=True)) is not None
 

@@ -1,0 +1,138 @@
+"""Notebook 06 (reward design): log an episode's reward terms once, re-weight them offline, and the exercise's
+checker (the paper's contact term T from the pad forces).
+
+The physics never reads the reward, so one episode logged with unit weights and no caps (``RAW_WEIGHTS``)
+holds every raw quantity the reward is built from; ``reweight`` turns it into the terms of any
+``RewardWeights`` exactly (the notebook asserts this against the env), which makes weight sweeps free.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.grasp_env import CONTACT_THRESHOLD, RewardWeights, TactileGraspEnv
+
+TERMS = ("contact", "hand_displacement", "finger_deviation", "object_position", "object_orientation", "lift",
+         "success")
+"""the order of the columns of a logged ``terms`` array (the keys of ``info["reward_terms"]``)."""
+
+RAW_WEIGHTS = RewardWeights(beta=1.0, gamma=1.0, fjoint=1.0, position=1.0, orientation=1.0, cap=np.inf,
+                            lift=1.0, success=1.0)
+"""unit weights and no cap: each logged term is then the raw quantity (count, metres, radians, 0/1)."""
+
+
+def log_episode(env: TactileGraspEnv, policy, seed: int, options: dict | None = None,
+                frames=0) -> dict:
+    """Run one episode and keep every step's reward terms.
+
+    Returns a dict: ``terms`` (steps, 7) in the order of ``TERMS``; ``reward`` (steps,) as ``env.step``
+    returned it; ``phase`` (steps,) the phase index of each step (``grasp_env.PHASES``); ``actions``
+    (steps, 10); ``forces`` (steps, 3, rows, cols) the pad forces after each step; ``info`` the last
+    step's info; ``return`` the summed reward. With ``frames`` an int n > 0 (a frame after every n-th step)
+    or a sequence of step indices, also ``frames``, the rendered frames (always including the last step),
+    and ``frame_steps``, their step indices (the env needs ``render_mode="rgb_array"``; a frame costs
+    ~0.15 s on a CPU, far more than a step).
+    """
+    base = env.unwrapped
+    obs, info = env.reset(seed=seed, options=options)
+    every = int(frames) if np.ndim(frames) == 0 else 0
+    chosen = set() if np.ndim(frames) == 0 else {int(k) for k in frames}
+    terms, rewards, phases, actions, forces, pictures, picture_steps, done = [], [], [], [], [], [], [], False
+    while not done:
+        phases.append(int(base.phase_of_step[base._step]))
+        action = np.asarray(policy(obs, env), dtype=np.float32)
+        obs, reward, terminated, truncated, info = env.step(action)
+        terms.append([info["reward_terms"][k] for k in TERMS])
+        rewards.append(reward)
+        actions.append(action)
+        forces.append(base.pad_forces())
+        done = terminated or truncated
+        k = len(terms) - 1
+        if (every or chosen) and (done or (k % every == 0 if every else k in chosen)):
+            pictures.append(env.render())
+            picture_steps.append(k)
+    out = {"terms": np.array(terms, dtype=float), "reward": np.array(rewards), "phase": np.array(phases),
+           "actions": np.array(actions), "forces": np.array(forces), "info": info,
+           "return": float(np.sum(rewards))}
+    if picture_steps:
+        out["frames"], out["frame_steps"] = pictures, np.array(picture_steps)
+    return out
+
+
+def reweight(raw: np.ndarray, weights: RewardWeights) -> np.ndarray:
+    """The terms of ``weights`` from terms logged with ``RAW_WEIGHTS`` (same shape, columns as ``TERMS``).
+
+    Every term is its weight times the raw quantity, except the object errors, which are capped first:
+    the position error at ``cap`` metres and the orientation error at ``10 cap`` radians.
+    """
+    raw = np.asarray(raw, dtype=float)
+    w = weights
+    out = raw * np.array([w.beta, w.gamma, w.fjoint, 0.0, 0.0, w.lift, w.success])
+    out[:, 3] = -w.position * np.minimum(-raw[:, 3], w.cap)
+    out[:, 4] = -w.orientation * np.minimum(-raw[:, 4], 10 * w.cap)
+    return out
+
+
+# --------------------------------------------------------------------------------------------- exercise
+def contact_term_reference(pad_forces, beta: float = 1.0) -> float:
+    """The paper's contact term beta * T: T counts the fingertips whose pad's *total* normal force exceeds
+    ``CONTACT_THRESHOLD`` (strictly). ``pad_forces``: (3, rows, cols) taxel forces in newtons."""
+    totals = np.asarray(pad_forces, dtype=float).sum(axis=(1, 2))
+    return float(beta * np.count_nonzero(totals > CONTACT_THRESHOLD))
+
+
+def _cases():
+    """Named (pad_forces, beta) cases: each catches one mistake."""
+    t = CONTACT_THRESHOLD
+    none = np.zeros((3, 3, 3))
+    spread = np.zeros((3, 3, 3))
+    spread[0] = 0.8 * t / 4                 # 9 taxels each below the threshold, their sum above it
+    at_threshold = np.zeros((3, 3, 3))
+    at_threshold[1, 1, 1] = t               # exactly at the threshold: not in contact (strictly greater)
+    two = np.zeros((3, 3, 3))
+    two[0, 1, 1], two[2, 0, 2] = 1.0, 0.3   # two pads pressed, one of them hard
+    one_pad_many = np.zeros((3, 3, 3))
+    one_pad_many[1] = 0.5                   # one pad fully lit: T = 1, not 9
+    split = np.zeros((3, 3, 3))
+    split[:, 0, 0] = 0.6 * t                # every pad below, all three together above: T = 0
+    rng = np.random.default_rng(6)
+    return {
+        "no contact": (none, 1.0),
+        "a pad whose taxels are each below the threshold but sum above it": (spread, 1.0),
+        "a pad exactly at the threshold": (at_threshold, 1.0),
+        "two pads pressed, beta = 2.5": (two, 2.5),
+        "one pad with every taxel lit": (one_pad_many, 1.0),
+        "three pads each below, their sum above": (split, 1.0),
+        "random 3x4 pads, beta = 0.7": (rng.random((3, 3, 4)) * 0.03, 0.7),
+    }
+
+
+def check_contact_term(fn, episode_forces=None, episode_contact=None, beta: float = 1.0) -> bool:
+    """Check ``fn(pad_forces, beta) -> beta * T`` on edge cases and, when given, on an episode's logged pad
+    forces (``episode_forces``: (steps, 3, rows, cols)) against the env's logged contact term."""
+    failures = []
+    cases = dict(_cases())
+    if episode_forces is not None:
+        for k, forces in enumerate(episode_forces):
+            cases[f"step {k} of the logged episode"] = (forces, beta)
+    for k, (name, (forces, b)) in enumerate(cases.items()):
+        want = contact_term_reference(forces, b)
+        if episode_contact is not None and name.startswith("step "):
+            want = float(episode_contact[int(name.split()[1])])
+        try:
+            got = fn(np.array(forces), b)
+        except Exception as exc:  # the reader's code may raise anything; report it, do not crash
+            failures.append(f"{name}: raised {type(exc).__name__}: {exc}")
+            continue
+        if got is None or np.ndim(got) != 0 or not np.isclose(float(got), want, rtol=1e-9, atol=1e-12):
+            hint = ""
+            if "each below" in name:
+                hint = " (threshold each pad's total force, not single taxels)"
+            elif "exactly at" in name:
+                hint = " (in contact means strictly above the threshold)"
+            elif "every taxel lit" in name:
+                hint = " (T counts fingertips, not taxels)"
+            elif "their sum above" in name:
+                hint = " (sum over each pad's taxels, not over all pads)"
+            failures.append(f"{name}: returned {got!r}, expected {want!r}{hint}")
+    return _report("contact_term", failures)
