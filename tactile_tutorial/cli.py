@@ -33,7 +33,8 @@ def _on_off(value: str) -> bool:
 def cmd_train(args) -> None:
     from tactile_tutorial.training import TrainConfig, train
 
-    config = TrainConfig(touch=args.touch, seed=args.seed, total_steps=args.steps)
+    env_kwargs = json.loads(args.env_kwargs) if args.env_kwargs else {}
+    config = TrainConfig(touch=args.touch, seed=args.seed, total_steps=args.steps, env_kwargs=env_kwargs)
     train(config, args.out, progress_bar=not args.no_progress)
     print(f"trained {args.out}")
 
@@ -163,6 +164,8 @@ def main(argv=None) -> None:
     p.add_argument("--steps", type=int, default=300_000)
     p.add_argument("--out", required=True, help="run folder (resumed if it holds a checkpoint)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--env-kwargs", default="", help='TactileGraspEnv arguments as JSON, for ablations, e.g. '
+                   '\'{"hand_phases": ["probe", "release", "recenter", "grasp", "lift"]}\'')
     p.set_defaults(func=cmd_train)
     p = sub.add_parser("evaluate", help="evaluate a checkpoint on seeded trials per object")
     p.add_argument("checkpoint")

@@ -54,13 +54,19 @@ class TactileGraspEnv(gym.Env):
     fingers open. Each episode follows a fixed schedule of phases; a default motion does the grasp, and the
     policy's actions are corrections on top of it:
 
-    | phase | steps | default motion | what the policy can do |
+    | phase | steps | default motion | what the policy can do (default) |
     |---|---|---|---|
-    | probe | ``probe_steps`` | fingers close gently (``probe_gain`` of the full gain) | correct fingers and hand |
-    | release | ``release_steps`` | fingers open slightly again; the probe's readings are held | correct |
+    | probe | ``probe_steps`` | fingers close gently (``probe_gain`` of the full gain) | nothing |
+    | release | ``release_steps`` | fingers open slightly again; the probe's readings are held | nothing |
     | recenter | ``recenter_steps`` | nothing | move the hand to where the object really is |
-    | grasp | ``grasp_steps`` | fingers close at full gain | correct fingers and hand |
-    | lift | ``lift_steps`` | the hand rises by ``lift_height`` | correct |
+    | grasp | ``grasp_steps`` | fingers close at full gain | correct the hand and the fingers |
+    | lift | ``lift_steps`` | the hand rises by ``lift_height`` | correct the fingers |
+
+    ``hand_phases`` and ``finger_phases`` say where the policy's hand and finger actions take effect (all
+    phases is one setting). Measured (PPO, touch arm, one seed, 100k steps, 30 validation episodes per paper
+    object; ``docs/notes.md``): actions in every phase 0.60 mean success, since exploration noise in the
+    probe and lift shoves the object; hand actions only in recenter and grasp and finger actions only in
+    grasp and lift 0.88.
 
     Why this structure (measured, ``docs/notes.md``): proprioception already reveals the pose error along
     the closing axis (y), where the grasp self-centres; the error *across* the pads (x) is visible only to
@@ -126,8 +132,9 @@ class TactileGraspEnv(gym.Env):
 
     ## Episode End
     - Truncation: after the last lift step (``max_episode_steps`` = the schedule's length).
-    - Termination: the object leaves the workspace (dropped off or shoved > 15 cm away), or the physics
-      becomes unstable (a MuJoCo warning or a non-finite state): ``info["physics_error"] = True``.
+    - Termination: only when the physics becomes unstable (a MuJoCo warning or a non-finite state):
+      ``info["physics_error"] = True``. An object knocked out of reach does *not* end the episode: that
+      would also end its (negative) per-step penalties, and a policy could learn to shove to stop paying.
     - ``info["is_success"]``: on the last step, the object is at least ``success_height`` above its rest
       and not falling (vertical speed above -0.2 m/s): it is held, by the fingertips or in a power grasp.
 
@@ -167,8 +174,8 @@ class TactileGraspEnv(gym.Env):
         success_height: float = 0.05,
         workspace: float = 0.03,
         grasp_height_offset: float = -0.006,
-        hand_phases: tuple[str, ...] = PHASES,
-        finger_phases: tuple[str, ...] = PHASES,
+        hand_phases: tuple[str, ...] = ("recenter", "grasp"),
+        finger_phases: tuple[str, ...] = ("grasp", "lift"),
         render_mode: str | None = None,
         hand: HandConfig = HandConfig(),
     ):
@@ -390,15 +397,15 @@ class TactileGraspEnv(gym.Env):
 
         terms = self._reward_terms(forces, finger_target, phase)
         truncated = self._step >= self.max_episode_steps
-        away = np.linalg.norm(d.xpos[self._obj_body, :2] - self._object_start[:2]) > 0.15
-        fell = d.xpos[self._obj_body, 2] < -0.05
         # held: still up at the last step and not falling (an object cannot stay 5 cm up unless held)
         falling = d.qvel[self._obj_dof + 2] < -0.2
         success = bool(truncated and not physics_error and self.object_height() >= self.success_height
                        and not falling)
         if success:
             terms["success"] = self.reward_weights.success
-        terminated = bool(physics_error or away or fell)
+        # only a physics failure ends an episode early: ending it when the object is knocked away would
+        # also end the (negative) per-step penalties, and a policy could learn to shove to stop paying
+        terminated = physics_error
         if physics_error:
             terms = {k: 0.0 for k in terms}
         obs = self._observation(forces)
