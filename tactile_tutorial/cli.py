@@ -3,6 +3,7 @@
     python -m tactile_tutorial train --touch on --seed 0 --steps 300000 --out runs/touch_seed0
     python -m tactile_tutorial evaluate runs/touch_seed0/best.zip --trials 100
     python -m tactile_tutorial reproduce --seeds 0 1 2 --steps 300000 --out assets/checkpoints
+    python -m tactile_tutorial results --out assets/checkpoints     (re-evaluate and re-tabulate only)
 
 ``reproduce`` trains every arm and seed (two processes at a time: one per core), evaluates each best
 checkpoint on 100 seeded trials per object, writes a model card beside each checkpoint, and writes the
@@ -112,16 +113,48 @@ def cmd_reproduce(args) -> None:
     failed = [j for j in jobs if not (out / f"{'touch' if j[0] else 'no_touch'}_seed{j[1]}" / "best.zip").exists()]
     if failed:
         raise SystemExit(f"training failed for {failed}; see the .log files in {out}")
-    train_time = time.time() - started
-    cards = [evaluate_run(out / f"{'touch' if t else 'no_touch'}_seed{s}", args.trials) for t, s in jobs]
-    write_results(out, cards, train_time=train_time, total_time=time.time() - started)
+    args.train_time = time.time() - started
+    cmd_results(args)
 
 
-def write_results(out: Path, cards: list[dict], train_time: float, total_time: float) -> dict:
-    """The comparison table across seeds, beside the paper's, as JSON and Markdown."""
+def cmd_results(args) -> None:
+    """Evaluate every run in ``--out`` plus the scripted baselines and information bounds; write the table."""
+    out = Path(args.out)
+    runs = sorted(p for p in out.glob("*_seed*") if (p / "best.zip").exists())
+    if not runs:
+        raise SystemExit(f"no trained runs (folders *_seed* with best.zip) in {out}")
+    started = time.time()
+    cards = [evaluate_run(run, args.trials) for run in runs]
+    eval_time = time.time() - started
+    baselines = baseline_rows(args.trials, n_fit=getattr(args, "bound_fit", 600))
+    write_results(out, cards, baselines, train_time=getattr(args, "train_time", None),
+                  eval_time=eval_time, total_time=time.time() - started)
+
+
+def baseline_rows(trials: int, n_fit: int = 600) -> dict[str, dict[str, float]]:
+    """Scripted floor and ceiling, and each arm's information bound, on the evaluation seeds."""
+    from tactile_tutorial.baselines import oracle_policy, planned_pose_policy, success_rate
+    from tactile_tutorial.grasp_env import TactileGraspEnv
+    from tactile_tutorial.information import information_bound
+
+    env = TactileGraspEnv(object=list(OBJECT_NAMES))
+    rows = {"trust the estimate (scripted floor)": success_rate(env, planned_pose_policy, OBJECT_NAMES, trials),
+            "oracle (scripted ceiling)": success_rate(env, oracle_policy, OBJECT_NAMES, trials)}
+    for touch in (True, False):
+        bound = information_bound(touch, n_fit=n_fit, n_eval=trials, object=list(OBJECT_NAMES))
+        rows[f"information bound, {'touch' if touch else 'no touch'}"] = bound["success"]
+    return rows
+
+
+def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eval_time, total_time) -> dict:
+    """The comparison table across seeds, beside the paper's and the baselines, as JSON and Markdown."""
     from tactile_tutorial.evaluation import PAPER_TABLE, compare_arms, wilson_interval
 
-    results = {"arms": {}, "paper": PAPER_TABLE, "train_time_s": round(train_time), "total_time_s": round(total_time)}
+    results = {"arms": {}, "paper": PAPER_TABLE, "baselines": baselines,
+               "train_time_s": None if train_time is None else round(train_time),
+               "eval_time_s": round(eval_time), "total_time_s": round(total_time),
+               "trials_per_object": cards[0]["evaluation"]["trials_per_object"],
+               "seeds": sorted({c["seed"] for c in cards})}
     for arm in ("touch", "no_touch"):
         arm_cards = [c for c in cards if c["arm"] == arm]
         per_object = {}
@@ -139,16 +172,28 @@ def write_results(out: Path, cards: list[dict], train_time: float, total_time: f
     tmp = out / "results.json.tmp"
     tmp.write_text(json.dumps(results, indent=1))
     os.replace(tmp, out / "results.json")
-    lines = ["| object | touch (ours) | no touch (ours) | touch (paper) | no touch (paper) |", "|---|---|---|---|---|"]
-    for name in OBJECT_NAMES:
-        paper_t = PAPER_TABLE["touch"].get(name)
-        paper_n = PAPER_TABLE["no_touch"].get(name)
-        lines.append(f"| {name} | {t[name]['mean']:.1%} ± {t[name]['sd']:.1%} | {nt[name]['mean']:.1%} ± "
-                     f"{nt[name]['sd']:.1%} | {'' if paper_t is None else f'{paper_t:.0%}'} | "
-                     f"{'' if paper_n is None else f'{paper_n:.0%}'} |")
+    header = "| | " + " | ".join(OBJECT_NAMES) + " |"
+    lines = [f"Success over {results['trials_per_object']} seeded trials per object (seeds 0..."
+             f"{results['trials_per_object'] - 1}); PPO rows: mean ± sd over training seeds {results['seeds']}, "
+             "best checkpoint by validation seeds.", "", header, "|---" * (len(OBJECT_NAMES) + 1) + "|"]
+
+    def pct(value):
+        return "" if value is None else f"{value:.0%}"
+
+    for arm, label in (("touch", "PPO with touch (ours)"), ("no_touch", "PPO without touch (ours)")):
+        row = results["arms"][arm]
+        lines.append(f"| {label} | " + " | ".join(f"{row[n]['mean']:.1%} ± {row[n]['sd']:.1%}" for n in OBJECT_NAMES) + " |")
+    for arm, label in (("touch", "with touch (paper)"), ("no_touch", "without touch (paper)")):
+        lines.append(f"| {label} | " + " | ".join(pct(PAPER_TABLE[arm].get(n)) for n in OBJECT_NAMES) + " |")
+    for label, row in baselines.items():
+        lines.append(f"| {label} | " + " | ".join(pct(row[n]) for n in OBJECT_NAMES) + " |")
     c = results["touch_vs_no_touch"]
-    lines.append(f"\nPooled: touch {k_t}/{n_t}, no touch {k_n}/{n_n}; one-sided Fisher p = {c['p_fisher']:.2g}, "
-                 f"two-proportion p = {c['p_two_proportion']:.2g}.")
+    lines.append(f"\nPooled over objects and seeds: touch {k_t}/{n_t}, no touch {k_n}/{n_n}; one-sided Fisher "
+                 f"p = {c['p_fisher']:.2g}, two-proportion z = {c['z']:.2f}, p = {c['p_two_proportion']:.2g}.")
+    timing = f"Evaluation took {results['eval_time_s']} s"
+    if results["train_time_s"] is not None:
+        timing = f"Training took {results['train_time_s']} s (two runs at a time); " + timing.lower()
+    lines.append(timing + ".")
     (out / "results.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return results
@@ -179,6 +224,11 @@ def main(argv=None) -> None:
     p.add_argument("--jobs", type=int, default=2, help="training processes at once (one per core)")
     p.add_argument("--out", default="assets/checkpoints")
     p.set_defaults(func=cmd_reproduce)
+    p = sub.add_parser("results", help="evaluate every run in a folder, with baselines; write the table")
+    p.add_argument("--trials", type=int, default=100)
+    p.add_argument("--bound-fit", type=int, default=600, help="episodes to fit each information bound on")
+    p.add_argument("--out", default="assets/checkpoints")
+    p.set_defaults(func=cmd_results)
     args = parser.parse_args(argv)
     args.func(args)
 

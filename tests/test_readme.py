@@ -13,6 +13,15 @@ def test_library_example_runs():
     assert namespace["total"] > 0.5, "the ball rests on the pad and presses it with about its weight"
 
 
+def test_env_example_runs():
+    blocks = re.findall(r"```python\n(.*?)```", README, re.S)
+    assert len(blocks) >= 2
+    namespace = {}
+    exec(compile(blocks[1], "README.md", "exec"), namespace)
+    assert namespace["ceiling"]["sphere"] >= namespace["floor"]["sphere"]
+    assert set(namespace["info"]["reward_terms"]) >= {"contact", "hand_displacement", "finger_deviation"}
+
+
 def test_two_commands_are_marked_for_ci():
     for marker in ("<!-- lab-command -->", "<!-- test-command -->"):
         after = README.split(marker, 1)[1]
