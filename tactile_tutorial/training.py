@@ -7,7 +7,8 @@
 - ``best.zip`` (+ ``best_vecnormalize.pkl``): the checkpoint with the best success on *validation* seeds,
   which are disjoint from the evaluation seeds;
 - ``episodes.csv``: one row per training episode (step, object, return, is_success, every reward term);
-- ``progress.csv`` and TensorBoard events (``tb/``): SB3's own log plus success and reward-term means;
+- ``progress.csv`` and TensorBoard events (``events.out.tfevents.*``): SB3's own log plus success and
+  reward-term means;
 - ``validation.csv``: validation success at each checkpoint.
 
 Every hyper-parameter is a ``TrainConfig`` field with the reason for its value.
@@ -131,21 +132,12 @@ def versions() -> dict:
 
 
 def policy_success(model, config: TrainConfig, seeds: range) -> dict[str, float]:
-    """Deterministic success per object of ``model`` on the given seeds."""
+    """Deterministic success per object of ``model`` on the given (consecutive) seeds."""
+    from tactile_tutorial.evaluation import evaluate
+
     env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
-    out = {}
-    for name in config.objects:
-        wins = 0
-        for seed in seeds:
-            obs, _ = env.reset(seed=seed, options={"object": name})
-            done = False
-            while not done:
-                action, _ = model.predict(obs, deterministic=True)
-                obs, _, terminated, truncated, info = env.step(action)
-                done = terminated or truncated
-            wins += bool(info["is_success"])
-        out[name] = wins / len(seeds)
-    return out
+    outcomes = evaluate(model, env, config.objects, n_trials=len(seeds), seed=seeds.start)
+    return {name: float(np.mean(wins)) for name, wins in outcomes.items()}
 
 
 def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, verbose: int = 0):
