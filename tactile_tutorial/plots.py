@@ -209,3 +209,185 @@ def plot_taxel_traces(ax, times, images, taxels=None, title: str | None = None, 
         ax.set_title(title)
     return ax
 
+
+
+def frame_with_heatmap_row(frame, images, vmax: float, cell: int = 24, gap: int = 4,
+                           cmap: str = DEFAULT_CMAP) -> np.ndarray:
+    """One RGB frame with a row of tactile images under it (e.g. one per fingertip pad), as a picture.
+
+    Each taxel is ``cell`` pixels square; all images share the colour scale ``0..vmax`` newtons. The row is
+    centred under the frame; the result is cropped to even width and height, which video encoders need.
+    """
+    frame = np.asarray(frame, dtype=np.uint8)[..., :3]
+    pads = side_by_side(*[heatmap_rgb(im, vmax, height=cell * np.shape(im)[0], cmap=cmap) for im in images],
+                        gap=gap)
+    width = max(frame.shape[1], pads.shape[1])
+    out = np.zeros((frame.shape[0] + gap + pads.shape[0], width, 3), dtype=np.uint8)
+    left = (width - frame.shape[1]) // 2
+    out[:frame.shape[0], left:left + frame.shape[1]] = frame
+    left = (width - pads.shape[1]) // 2
+    out[frame.shape[0] + gap:, left:left + pads.shape[1]] = pads
+    return out[: out.shape[0] // 2 * 2, : out.shape[1] // 2 * 2]
+
+
+def shade_phases(ax, phase_of_step, phase_names, alpha: float = 0.12, label: bool = True):
+    """Shade each phase of an episode on ``ax`` (x = step index; step ``k`` spans ``k - 0.5 .. k + 0.5``),
+    alternating grey, and write the phase names at the top. ``phase_of_step``: each step's phase index."""
+    phase_of_step = np.asarray(phase_of_step)
+    if len(phase_of_step) == 0:
+        return ax
+    starts = [0] + [k for k in range(1, len(phase_of_step)) if phase_of_step[k] != phase_of_step[k - 1]]
+    ends = starts[1:] + [len(phase_of_step)]
+    for n, (a, b) in enumerate(zip(starts, ends)):
+        if n % 2 == 0:
+            ax.axvspan(a - 0.5, b - 0.5, color="0.5", alpha=alpha, lw=0)
+        if label:
+            ax.text((a + b - 1) / 2, 1.0, phase_names[phase_of_step[a]], transform=ax.get_xaxis_transform(),
+                    ha="center", va="bottom", fontsize=7, color="0.3")
+    return ax
+
+
+def plot_reward_terms(ax, terms, names, phase_of_step=None, phase_names=None, title: str | None = None,
+                      colors=None, legend: bool = True, sum_style: str = "k.-", ymax: float | None = None):
+    """Per-step reward terms as stacked bars (positive terms up, negative down) and their sum (``sum_style``).
+
+    ``terms``: (steps, n) array, column ``k`` named ``names[k]``; with ``phase_of_step`` and ``phase_names``
+    the phases are shaded (``shade_phases``). ``ymax`` clips the y axis and writes the positive total above
+    each bar it cuts (e.g. a large one-off bonus). The legend goes outside the axes, on the right.
+    Returns ``ax``.
+    """
+    terms = np.asarray(terms, dtype=float)
+    steps = np.arange(len(terms))
+    colors = colors or [plt.cm.tab10(k) for k in range(len(names))]
+    up, down = np.zeros(len(terms)), np.zeros(len(terms))
+    for k, name in enumerate(names):
+        value = terms[:, k]
+        pos, neg = np.clip(value, 0, None), np.clip(value, None, 0)
+        ax.bar(steps, pos, bottom=up, color=colors[k], width=0.85, label=name)
+        ax.bar(steps, neg, bottom=down, color=colors[k], width=0.85)
+        up, down = up + pos, down + neg
+    ax.plot(steps, terms.sum(axis=1), sum_style, lw=1.2, ms=4, label="reward (sum)")
+    ax.axhline(0, color="k", lw=0.5)
+    low, high = min(down.min(initial=0.0), 0.0), max(up.max(initial=0.0), 0.0)
+    top = high if ymax is None else min(high, ymax)
+    pad = 0.08 * max(top - low, 1e-9)
+    ax.set_ylim(low - pad, top + pad)
+    for k in np.nonzero(up > top + pad)[0]:
+        ax.annotate(f"{up[k]:.3g} \u2191", (k, top + pad), ha="center", va="top", fontsize=7)
+    if phase_of_step is not None and phase_names is not None:
+        shade_phases(ax, phase_of_step, phase_names)
+    ax.set_xlim(-0.5, max(len(terms), 1) - 0.5)
+    ax.set_xlabel("env step")
+    ax.set_ylabel("reward term")
+    if title:
+        ax.set_title(title, fontsize=10, pad=12)
+    if legend:
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return ax
+
+
+def plot_seed_band(ax, steps, curves, label: str, color=None, smooth: int = 1, show_seeds: bool = True,
+                   spread: str = "range"):
+    """Training curves of several seeds on one axis: their mean (thick), the spread (band: ``"range"`` =
+    min..max over seeds, ``"sd"`` = mean +/- one standard deviation) and, with ``show_seeds``, each seed
+    (thin). ``curves``: (n_seeds, n_points) on the common x ``steps``; ``smooth`` > 1 applies a centred moving
+    average over that many points to each seed first. Returns ``ax``."""
+    curves = np.atleast_2d(np.asarray(curves, dtype=float))
+    if smooth > 1:
+        kernel = np.ones(smooth)
+        ok = np.isfinite(curves)
+        num = np.array([np.convolve(np.where(o, c, 0.0), kernel, mode="same") for c, o in zip(curves, ok)])
+        den = np.array([np.convolve(o.astype(float), kernel, mode="same") for o in ok])
+        curves = np.where(den > 0, num / np.maximum(den, 1), np.nan)
+    mean = np.nanmean(curves, axis=0)
+    if spread == "sd":
+        low, high = mean - np.nanstd(curves, axis=0), mean + np.nanstd(curves, axis=0)
+    else:
+        low, high = np.nanmin(curves, axis=0), np.nanmax(curves, axis=0)
+    line, = ax.plot(steps, mean, color=color, lw=2, label=f"{label} (mean of {len(curves)})")
+    if len(curves) > 1:
+        ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2, lw=0)
+    if show_seeds and len(curves) > 1:
+        for c in curves:
+            ax.plot(steps, c, color=line.get_color(), lw=0.6, alpha=0.6)
+    return ax
+
+
+def mark_training_phases(ax, exploration_end: float, plateau_start: float, converged: float | None = None,
+                         color="0.5", label: bool = True):
+    """Shade the paper's three training phases on a curve against env steps: exploration up to
+    ``exploration_end``, optimisation up to ``plateau_start``, plateau after it; a dashed line at the
+    convergence step ``converged`` (the paper's criterion) when given. Returns ``ax``."""
+    left, right = ax.get_xlim()
+    ax.axvspan(left, exploration_end, color=color, alpha=0.10, lw=0)
+    ax.axvspan(plateau_start, right, color=color, alpha=0.22, lw=0)
+    if label:
+        for a, b, name in ((left, exploration_end, "exploration"), (exploration_end, plateau_start, "optimisation"),
+                           (plateau_start, right, "plateau")):
+            if b > a:
+                ax.text((a + b) / 2, 1.0, name, transform=ax.get_xaxis_transform(), ha="center", va="bottom",
+                        fontsize=7, color="0.3")
+    if converged is not None:
+        ax.axvline(converged, color="k", ls="--", lw=1)
+    ax.set_xlim(left, right)
+    return ax
+
+
+def success_bars(ax, groups, bars, ticks=None, ylabel: str = "success rate", title: str | None = None,
+                 width: float = 0.8, legend: bool = True):
+    """Grouped bars of success rates (one group per object) with error bars, dots and reference ticks.
+
+    ``bars``: a list of dicts, one per bar in each group, with ``label``, ``values`` ({group: rate}; a
+    missing group leaves a gap), optional ``low``/``high`` ({group: bound}: drawn as an error bar, e.g. a
+    Wilson interval), ``points`` ({group: [rates]}: drawn as dots, e.g. one per training seed), ``color``,
+    ``hatch`` and ``fill`` (False: outline only, e.g. a paper's number). ``ticks``: a list of dicts with
+    ``label``, ``values`` ({group: rate}), ``color``, ``ls``: each drawn as a short horizontal line across
+    its group (e.g. a scripted floor or an information bound). Returns ``ax``.
+    """
+    groups = list(groups)
+    n = len(bars)
+    step = width / max(n, 1)
+    x = np.arange(len(groups), dtype=float)
+    for k, bar in enumerate(bars):
+        offset = (k - (n - 1) / 2) * step
+        color = bar.get("color", plt.cm.tab10(k))
+        fill, labelled = bar.get("fill", True), False
+        for g, name in enumerate(groups):
+            if name not in bar["values"] or bar["values"][name] is None:
+                continue
+            value = bar["values"][name]
+            ax.bar(x[g] + offset, value, step * 0.92, color=color if fill else "none", edgecolor=color,
+                   hatch=bar.get("hatch"), lw=1.2, label=None if labelled else bar["label"])
+            labelled = True
+            if "low" in bar and name in bar["low"]:
+                ax.errorbar(x[g] + offset, value, yerr=[[value - bar["low"][name]], [bar["high"][name] - value]],
+                            fmt="none", ecolor="k", elinewidth=1, capsize=3)
+            if "points" in bar and name in bar["points"]:
+                pts = np.asarray(bar["points"][name], dtype=float)
+                ax.plot(np.full(len(pts), x[g] + offset), pts, "o", ms=3.5, mfc="white", mec="k", mew=0.8,
+                        label="one training seed" if g == 0 and k == 0 else None)
+    for tick in ticks or []:
+        first = True
+        for g, name in enumerate(groups):
+            if name in tick["values"] and tick["values"][name] is not None:
+                ax.hlines(tick["values"][name], x[g] - width / 2, x[g] + width / 2, colors=tick.get("color", "k"),
+                          linestyles=tick.get("ls", "--"), lw=1.6, label=tick["label"] if first else None)
+                first = False
+    ax.set_xticks(x)
+    ax.set_xticklabels(groups)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    if legend:
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return ax
+
+
+def format_steps(ax, axis: str = "x"):
+    """Label a training-steps axis in thousands (``50k``, ``100k``) so long step counts stay legible."""
+    from matplotlib.ticker import FuncFormatter
+
+    which = ax.xaxis if axis == "x" else ax.yaxis
+    which.set_major_formatter(FuncFormatter(lambda v, _: f"{v / 1000:g}k" if v else "0"))
+    return ax

@@ -4,13 +4,15 @@ checker (the paper's contact term T from the pad forces).
 The physics never reads the reward, so one episode logged with unit weights and no caps (``RAW_WEIGHTS``)
 holds every raw quantity the reward is built from; ``reweight`` turns it into the terms of any
 ``RewardWeights`` exactly (the notebook asserts this against the env), which makes weight sweeps free.
+``acting_phases``/``effective_actions`` say where the env let the policy's actions act (``hand_phases``,
+``finger_phases``), and ``action_rate`` measures jitter, which the reward does not price.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from tactile_tutorial.exercises._check import _report
-from tactile_tutorial.grasp_env import CONTACT_THRESHOLD, RewardWeights, TactileGraspEnv
+from tactile_tutorial.grasp_env import CONTACT_THRESHOLD, PHASES, RewardWeights, TactileGraspEnv
 
 TERMS = ("contact", "hand_displacement", "finger_deviation", "object_position", "object_orientation", "lift",
          "success")
@@ -57,6 +59,31 @@ def log_episode(env: TactileGraspEnv, policy, seed: int, options: dict | None = 
     if picture_steps:
         out["frames"], out["frame_steps"] = pictures, np.array(picture_steps)
     return out
+
+
+def acting_phases(env: TactileGraspEnv) -> dict[str, list[str]]:
+    """The phases in which the policy's hand and finger actions take effect (``hand_phases``,
+    ``finger_phases`` of the env): ``{"hand": [...], "fingers": [...]}``."""
+    base = env.unwrapped
+    return {"hand": [p for p, on in zip(PHASES, base._hand_mask) if on],
+            "fingers": [p for p, on in zip(PHASES, base._finger_mask) if on]}
+
+
+def effective_actions(env: TactileGraspEnv, episode: dict) -> np.ndarray:
+    """The actions of a logged episode as the env applied them: zero where the env ignored them (the hand
+    entries 0-3 outside ``hand_phases``, the finger entries 4-9 outside ``finger_phases``)."""
+    acting = acting_phases(env)
+    phase = np.asarray(episode["phase"])
+    hand = np.isin(phase, [PHASES.index(p) for p in acting["hand"]])
+    fingers = np.isin(phase, [PHASES.index(p) for p in acting["fingers"]])
+    mask = np.concatenate([np.repeat(hand[:, None], 4, axis=1), np.repeat(fingers[:, None], 6, axis=1)], axis=1)
+    return np.asarray(episode["actions"]) * mask
+
+
+def action_rate(actions: np.ndarray) -> float:
+    """How much an action sequence jitters: the summed |a_t - a_(t-1)| over steps and entries (what an
+    action-rate penalty would charge, per unit weight)."""
+    return float(np.abs(np.diff(np.asarray(actions, dtype=float), axis=0)).sum())
 
 
 def reweight(raw: np.ndarray, weights: RewardWeights) -> np.ndarray:

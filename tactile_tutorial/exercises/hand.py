@@ -1,0 +1,61 @@
+"""Checker for notebook 05 (the hand and the objects): a geom's volume from its MuJoCo size."""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.objects import SHAPES, ObjectShape, geom_volume
+
+GEOM_TYPES = ("sphere", "capsule", "cylinder", "ellipsoid", "box")
+
+
+def geom_volume_reference(geom: str, size) -> float:
+    """Volume (m^3) of a MuJoCo geom of type ``geom`` from its ``size`` (half-sizes, radius, half-length)."""
+    return float(geom_volume(ObjectShape("exercise", geom, tuple(float(s) for s in size), 0.0)))
+
+
+def mujoco_volume(geom: str, size) -> float:
+    """MuJoCo's own volume: the mass it computes for the geom at density 1 kg/m^3."""
+    spec = mujoco.MjSpec()
+    body = spec.worldbody.add_body()
+    body.add_freejoint()
+    body.add_geom(type=getattr(mujoco.mjtGeom, f"mjGEOM_{geom.upper()}"),
+                  size=list(size) + [0.0] * (3 - len(size)), density=1.0)
+    return float(spec.compile().body_mass[1])
+
+
+def _cases():
+    """Every object of the set, plus sizes where a wrong formula shows (half-size vs size, caps, axes)."""
+    cases = {f"the {name} ({s.geom})": (s.geom, s.size) for name, s in SHAPES.items()}
+    cases.update({
+        "a unit sphere": ("sphere", (1.0,)),
+        "a capsule that is almost a sphere": ("capsule", (0.02, 0.001)),
+        "a long thin capsule": ("capsule", (0.005, 0.05)),
+        "a flat cylinder (a coin)": ("cylinder", (0.03, 0.002)),
+        "an ellipsoid with three different axes": ("ellipsoid", (0.01, 0.02, 0.04)),
+        "a flat box": ("box", (0.05, 0.02, 0.005)),
+    })
+    return cases
+
+
+def check_geom_volume(fn) -> bool:
+    """Compare ``fn(geom, size)`` with the formulas and with MuJoCo's own computed volume."""
+    failures = []
+    for name, (geom, size) in _cases().items():
+        want = geom_volume_reference(geom, size)
+        assert np.isclose(want, mujoco_volume(geom, size), rtol=1e-6), "reference disagrees with MuJoCo"
+        try:
+            got = float(fn(geom, tuple(size)))
+        except Exception as exc:  # the reader's code may raise anything; report it, do not crash
+            failures.append(f"{name}: raised {type(exc).__name__}: {exc}")
+            continue
+        if not np.isclose(got, want, rtol=1e-6, atol=0.0):
+            ratio = got / want if want else np.nan
+            hint = ""
+            if any(np.isclose(ratio, r) for r in (1 / 8, 1 / 4, 1 / 2)):
+                hint = " (MuJoCo sizes are half-sizes and half-lengths: the full extent is twice the size)"
+            elif geom == "capsule" and np.isclose(got, np.pi * size[0] ** 2 * 2 * size[1]):
+                hint = " (a capsule also has two hemispherical caps)"
+            failures.append(f"{name}: got {got * 1e6:.4g} cm^3, expected {want * 1e6:.4g} cm^3{hint}")
+    return _report("geom_volume", failures)
