@@ -86,6 +86,9 @@ def cmd_evaluate(args) -> None:
         state = checkpoint.parent / "state.json"
         touch = json.loads(state.read_text())["config"]["touch"] if state.exists() else True
     env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=touch)
+    import torch
+
+    torch.set_num_threads(1)
     model = load_policy(checkpoint, env)
     table = success_table({"run": evaluate(model, env, OBJECT_NAMES, n_trials=args.trials)})["run"]
     for name, row in table.items():
@@ -119,6 +122,9 @@ def cmd_reproduce(args) -> None:
 
 def cmd_results(args) -> None:
     """Evaluate every run in ``--out`` plus the scripted baselines and information bounds; write the table."""
+    import torch
+
+    torch.set_num_threads(1)  # policy inference is tiny; more threads only contend with the other core
     out = Path(args.out)
     runs = sorted(p for p in out.glob("*_seed*") if (p / "best.zip").exists())
     if not runs:
