@@ -5,5 +5,5 @@ import gymnasium
 ENV_ID = "tactile_tutorial/TactileGrasp-v0"
 
 if ENV_ID not in gymnasium.registry:
-    # the env truncates itself at the end of its phase schedule, so no TimeLimit wrapper is added
+    # the env ends itself (terminated) at the end of its phase schedule, so no TimeLimit wrapper is added
     gymnasium.register(id=ENV_ID, entry_point="tactile_tutorial.grasp_env:TactileGraspEnv")

@@ -131,10 +131,13 @@ class TactileGraspEnv(gym.Env):
     yaw the estimated yaw.
 
     ## Episode End
-    - Truncation: after the last lift step (``max_episode_steps`` = the schedule's length).
-    - Termination: only when the physics becomes unstable (a MuJoCo warning or a non-finite state):
-      ``info["physics_error"] = True``. An object knocked out of reach does *not* end the episode: that
-      would also end its (negative) per-step penalties, and a policy could learn to shove to stop paying.
+    - Termination: after the last lift step (``max_episode_steps`` = the schedule's length). The phase is
+      part of the observation, so the schedule's end is a terminal state of this MDP, not a time limit:
+      reported as truncation, PPO would bootstrap a value from a state that looks like the one before it.
+    - Termination early: only when the physics becomes unstable (a MuJoCo warning or a non-finite state),
+      with ``info["physics_error"] = True``. An object knocked out of reach does *not* end the episode:
+      that would also end its (negative) per-step penalties, and a policy could learn to shove to stop.
+    - Truncation: never (an outer ``TimeLimit`` wrapper may add one).
     - ``info["is_success"]``: on the last step, the object is at least ``success_height`` above its rest
       and not falling (vertical speed above -0.2 m/s): it is held, by the fingertips or in a power grasp.
 
@@ -206,6 +209,7 @@ class TactileGraspEnv(gym.Env):
         for name, phases in (("hand_phases", hand_phases), ("finger_phases", finger_phases)):
             if isinstance(phases, str) or not set(phases) <= set(PHASES):
                 raise ValueError(f"{name}={phases!r} is invalid: allowed: a tuple of phases from {list(PHASES)}")
+        self.hand_phases, self.finger_phases = tuple(hand_phases), tuple(finger_phases)
         self._hand_mask = np.array([p in hand_phases for p in PHASES], dtype=float)
         self._finger_mask = np.array([p in finger_phases for p in PHASES], dtype=float)
 
@@ -396,22 +400,25 @@ class TactileGraspEnv(gym.Env):
             self._hold(forces)
 
         terms = self._reward_terms(forces, finger_target, phase)
-        truncated = self._step >= self.max_episode_steps
+        end = self._step >= self.max_episode_steps
         # held: still up at the last step and not falling (an object cannot stay 5 cm up unless held)
         falling = d.qvel[self._obj_dof + 2] < -0.2
-        success = bool(truncated and not physics_error and self.object_height() >= self.success_height
+        success = bool(end and not physics_error and self.object_height() >= self.success_height
                        and not falling)
         if success:
             terms["success"] = self.reward_weights.success
-        # only a physics failure ends an episode early: ending it when the object is knocked away would
-        # also end the (negative) per-step penalties, and a policy could learn to shove to stop paying
-        terminated = physics_error
+        # The end of the schedule is a true terminal state, not a time limit: the phase is part of the
+        # observation, so nothing follows it. Reporting it as truncation made SB3 bootstrap gamma * V(s_T)
+        # from a state that looks like the one before, and the value net fitted a task 100x longer.
+        # Otherwise only a physics failure ends an episode early: ending it when the object is knocked
+        # away would also end the (negative) per-step penalties, and a policy could learn to shove.
+        terminated = bool(physics_error or end)
         if physics_error:
             terms = {k: 0.0 for k in terms}
         obs = self._observation(forces)
         info = self._info(terms=terms, physics_error=physics_error, is_success=success, forces=forces)
         info["phase"] = phase  # the phase of the step just taken (reset reports the first one)
-        return obs, float(sum(terms.values())), terminated, bool(truncated and not terminated), info
+        return obs, float(sum(terms.values())), terminated, False, info
 
     def _hold(self, forces):
         """Keep the probe's last readings: the policy needs them after the fingers let go."""

@@ -86,11 +86,11 @@ def test_touch_arm_sees_everything_the_no_touch_arm_sees_plus_touch(env, env_no_
     assert a[env.observation_slices["tactile_held"]].any(), "the probe's readings are held"
 
 
-def test_episode_truncates_at_the_end_of_the_schedule(env):
+def test_episode_terminates_at_the_end_of_the_schedule_and_is_never_truncated(env):
     env.reset(seed=0)
     for t in range(env.max_episode_steps):
         _, _, terminated, truncated, info = env.step(np.zeros(10))
-        assert truncated == (t == env.max_episode_steps - 1) or terminated
+        assert terminated == (t == env.max_episode_steps - 1) and not truncated
     assert "is_success" in info
 
 
