@@ -30,7 +30,9 @@ def log_episode(env: TactileGraspEnv, policy, seed: int, options: dict | None = 
     Returns a dict: ``terms`` (steps, 7) in the order of ``TERMS``; ``reward`` (steps,) as ``env.step``
     returned it; ``phase`` (steps,) the phase index of each step (``grasp_env.PHASES``); ``actions``
     (steps, 10); ``forces`` (steps, 3, rows, cols) the pad forces after each step; ``info`` the last
-    step's info; ``return`` the summed reward. With ``frames`` an int n > 0 (a frame after every n-th step)
+    step's info; ``terminated`` and ``truncated`` as the last ``env.step`` returned them (the env reports
+    the schedule's end as ``terminated``; only ``info["physics_error"]`` marks an early end); ``return`` the
+    summed reward. With ``frames`` an int n > 0 (a frame after every n-th step)
     or a sequence of step indices, also ``frames``, the rendered frames (always including the last step),
     and ``frame_steps``, their step indices (the env needs ``render_mode="rgb_array"``; a frame costs
     ~0.15 s on a CPU, far more than a step).
@@ -55,7 +57,7 @@ def log_episode(env: TactileGraspEnv, policy, seed: int, options: dict | None = 
             picture_steps.append(k)
     out = {"terms": np.array(terms, dtype=float), "reward": np.array(rewards), "phase": np.array(phases),
            "actions": np.array(actions), "forces": np.array(forces), "info": info,
-           "return": float(np.sum(rewards))}
+           "return": float(np.sum(rewards)), "terminated": bool(terminated), "truncated": bool(truncated)}
     if picture_steps:
         out["frames"], out["frame_steps"] = pictures, np.array(picture_steps)
     return out
