@@ -1,7 +1,6 @@
 import re
 
 import gymnasium
-import mujoco
 import numpy as np
 import pytest
 
