@@ -360,7 +360,8 @@ def success_bars(ax, groups, bars, ticks=None, ylabel: str = "success rate", tit
                    hatch=bar.get("hatch"), lw=1.2, label=None if labelled else bar["label"])
             labelled = True
             if "low" in bar and name in bar["low"]:
-                ax.errorbar(x[g] + offset, value, yerr=[[value - bar["low"][name]], [bar["high"][name] - value]],
+                ax.errorbar(x[g] + offset, value, yerr=[[max(value - bar["low"][name], 0.0)],   # >= 0 despite
+                                                        [max(bar["high"][name] - value, 0.0)]],  # rounding
                             fmt="none", ecolor="k", elinewidth=1, capsize=3)
             if "points" in bar and name in bar["points"]:
                 pts = np.asarray(bar["points"][name], dtype=float)
