@@ -26,3 +26,10 @@ def test_two_commands_are_marked_for_ci():
     for marker in ("<!-- lab-command -->", "<!-- test-command -->"):
         after = README.split(marker, 1)[1]
         assert after.lstrip().startswith("```bash\n"), marker
+
+
+def test_results_in_the_readme_are_the_shipped_results_md():
+    """The README quotes the table that `python -m tactile_tutorial results` wrote, verbatim."""
+    shipped = (Path(__file__).parents[1] / "assets" / "checkpoints" / "results.md").read_text().strip()
+    quoted = README.split("<!-- results -->", 1)[1].split("<!-- /results -->", 1)[0].strip()
+    assert quoted == shipped
