@@ -266,7 +266,6 @@ class TactileGraspEnv(gym.Env):
         self._act_finger = np.array([m.actuator(n).id for n in FINGER_JOINTS])
         self._qpos_wrist = np.array([m.joint(n).qposadr[0] for n in WRIST_JOINTS])
         self._qpos_finger = np.array([m.joint(n).qposadr[0] for n in FINGER_JOINTS])
-        self._qvel_wrist = np.array([m.joint(n).dofadr[0] for n in WRIST_JOINTS])
         self._obj_qpos = m.joint("object_free").qposadr[0]
         self._obj_dof = m.joint("object_free").dofadr[0]
         self._obj_body = m.body("object").id
@@ -280,9 +279,13 @@ class TactileGraspEnv(gym.Env):
         """(3, rows, cols) normal forces of the thumb, finger_b and finger_c pads (N)."""
         return np.stack([r.read(self.data) for r in self._readers])
 
-    def fingertips_in_contact(self) -> int:
-        """The paper's T: how many fingertips press the object (pad force > CONTACT_THRESHOLD)."""
-        return int((self.pad_forces().sum(axis=(1, 2)) > CONTACT_THRESHOLD).sum())
+    def fingertips_in_contact(self, forces: np.ndarray | None = None) -> int:
+        """The paper's T: how many fingertips press the object (pad force > CONTACT_THRESHOLD).
+
+        ``forces`` (from ``pad_forces``) saves a second sensor read when the caller has them already.
+        """
+        forces = self.pad_forces() if forces is None else forces
+        return int((forces.sum(axis=(1, 2)) > CONTACT_THRESHOLD).sum())
 
     def object_height(self) -> float:
         """Height of the object's centre above its rest height (m)."""
@@ -361,9 +364,7 @@ class TactileGraspEnv(gym.Env):
     def _default_finger_targets(self, phase: str) -> np.ndarray:
         if phase in ("probe", "grasp", "lift"):
             return np.tile([0.6, 0.2], 3)
-        if phase == "release":
-            return np.tile([-0.1, 0.0], 3)
-        return np.tile([-0.1, 0.0], 3)
+        return np.tile([-0.1, 0.0], 3)  # release and recenter: slightly open
 
     def _planned_now(self) -> np.ndarray:
         """The planned hand pose at this step: the start pose, raised during the lift phase."""
@@ -378,13 +379,13 @@ class TactileGraspEnv(gym.Env):
     def step(self, action):
         action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self.action_scale
         m, d = self.model, self.data
-        phase = PHASES[self.phase_of_step[self._step]]
+        phase_id = self.phase_of_step[self._step]
+        phase = PHASES[phase_id]
         gain = self._full_gain * (self.probe_gain if phase == "probe" else 1.0)
         m.actuator_gainprm[self._act_finger, 0] = gain
         m.actuator_biasprm[self._act_finger, 1] = -gain
 
         # targets = the default motion + the policy's accumulated corrections (in the phases it may act)
-        phase_id = self.phase_of_step[self._step]
         self._hand_correction += action[:4] * self._hand_mask[phase_id]
         self._finger_correction = np.clip(self._finger_correction + action[4:] * self._finger_mask[phase_id],
                                           -0.5, 0.5)
@@ -442,10 +443,9 @@ class TactileGraspEnv(gym.Env):
         obj_err = min(float(np.linalg.norm(d.xpos[self._obj_body] - target)), w.cap)
         dot = abs(float(np.dot(d.xquat[self._obj_body], self._object_start_quat)))
         angle = min(2 * np.arccos(min(dot, 1.0)), 10 * w.cap)
-        n_contact = int((forces.sum(axis=(1, 2)) > CONTACT_THRESHOLD).sum())
         lift = w.lift * min(max(self.object_height(), 0.0) / 0.05, 1.0) if phase == "lift" else 0.0
         return {
-            "contact": w.beta * n_contact,
+            "contact": w.beta * self.fingertips_in_contact(forces),
             "hand_displacement": -w.gamma * float(np.linalg.norm(hand[:3] - plan[:3])),
             "finger_deviation": -w.fjoint * float(np.abs(d.qpos[self._qpos_finger] - finger_target).sum()),
             "object_position": -w.position * obj_err,
@@ -485,7 +485,7 @@ class TactileGraspEnv(gym.Env):
             "is_success": is_success,
             "physics_error": physics_error,
             "object_height": self.object_height(),
-            "fingertips_in_contact": int((forces.sum(axis=(1, 2)) > CONTACT_THRESHOLD).sum()),
+            "fingertips_in_contact": self.fingertips_in_contact(forces),
             "pose_error": self._estimate_error.copy(),
         }
 
@@ -493,14 +493,11 @@ class TactileGraspEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        from tactile_tutorial.rendering import force_colors
-        from tactile_tutorial.pads import taxel_name
+        from tactile_tutorial.rendering import color_taxels
 
         m = self.model
         for reader in self._readers:
-            colors = force_colors(reader.read(self.data), full_scale=3.0)
-            for i, j in np.ndindex(reader.shape):
-                m.geom_rgba[m.geom(f"{taxel_name(reader.pad, i, j)}_geom").id] = colors[i, j]
+            color_taxels(m, self.data, reader, full_scale=3.0)
         if self._renderer is None or self._renderer_model is not m:
             self.close()
             self._renderer = mujoco.Renderer(m, 360, 480)
