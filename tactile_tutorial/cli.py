@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import os
 import subprocess
 import sys
 import time
@@ -23,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from tactile_tutorial.objects import OBJECT_NAMES
+from tactile_tutorial.training import arm_name, atomic_write_text, run_name
 
 
 def _on_off(value: str) -> bool:
@@ -56,7 +56,7 @@ def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES) -> dict:
     card = {
         "command": f"python -m tactile_tutorial train --touch {'on' if config['touch'] else 'off'} "
                    f"--seed {config['seed']} --steps {config['total_steps']} --out {run_dir}",
-        "arm": "touch" if config["touch"] else "no_touch",
+        "arm": arm_name(config["touch"]),
         "seed": config["seed"],
         "steps": state["steps"],
         "best_step": state.get("best_step"),
@@ -70,9 +70,7 @@ def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES) -> dict:
                        "success": table, "outcomes": {k: [int(x) for x in v] for k, v in outcomes.items()},
                        "wall_time_s": round(time.time() - started, 1)},
     }
-    tmp = run_dir / "model_card.json.tmp"
-    tmp.write_text(json.dumps(card, indent=1))
-    os.replace(tmp, run_dir / "model_card.json")
+    atomic_write_text(run_dir / "model_card.json", json.dumps(card, indent=1))
     return card
 
 
@@ -102,7 +100,7 @@ def cmd_reproduce(args) -> None:
     started = time.time()
     running: list[subprocess.Popen] = []
     for touch, seed in jobs:
-        run_dir = out / f"{'touch' if touch else 'no_touch'}_seed{seed}"
+        run_dir = out / run_name(touch, seed)
         cmd = [sys.executable, "-m", "tactile_tutorial", "train", "--touch", "on" if touch else "off",
                "--seed", str(seed), "--steps", str(args.steps), "--out", str(run_dir), "--no-progress"]
         while len(running) >= args.jobs:
@@ -113,7 +111,7 @@ def cmd_reproduce(args) -> None:
         running.append(subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
     for p in running:
         p.wait()
-    failed = [j for j in jobs if not (out / f"{'touch' if j[0] else 'no_touch'}_seed{j[1]}" / "best.zip").exists()]
+    failed = [j for j in jobs if not (out / run_name(*j) / "best.zip").exists()]
     if failed:
         raise SystemExit(f"training failed for {failed}; see the .log files in {out}")
     args.train_time = time.time() - started
@@ -175,9 +173,7 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
     k_t, n_t = sum(v["k"] for v in t.values()), sum(v["n"] for v in t.values())
     k_n, n_n = sum(v["k"] for v in nt.values()), sum(v["n"] for v in nt.values())
     results["touch_vs_no_touch"] = compare_arms(k_t, n_t, k_n, n_n)
-    tmp = out / "results.json.tmp"
-    tmp.write_text(json.dumps(results, indent=1))
-    os.replace(tmp, out / "results.json")
+    atomic_write_text(out / "results.json", json.dumps(results, indent=1))
     header = "| | " + " | ".join(OBJECT_NAMES) + " |"
     lines = [f"Success over {results['trials_per_object']} seeded trials per object (seeds 0..."
              f"{results['trials_per_object'] - 1}); PPO rows: mean ± sd over training seeds {results['seeds']}, "
@@ -200,7 +196,7 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
     if results["train_time_s"] is not None:
         timing = f"Training took {results['train_time_s']} s (two runs at a time); " + timing.lower()
     lines.append(timing + ".")
-    (out / "results.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(out / "results.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
     return results
 

@@ -89,6 +89,11 @@ def arm_name(touch: bool) -> str:
     return "touch" if touch else "no_touch"
 
 
+def run_name(touch: bool, seed: int) -> str:
+    """Folder name of one run, as ``reproduce`` lays them out: ``touch_seed0``, ``no_touch_seed2``."""
+    return f"{arm_name(touch)}_seed{seed}"
+
+
 def make_env(config: TrainConfig, index: int = 0):
     """Factory for one training env (a named function, not a lambda, so checkpoints pickle cleanly)."""
     from stable_baselines3.common.monitor import Monitor
@@ -102,7 +107,8 @@ def make_env(config: TrainConfig, index: int = 0):
     return _init
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` via a temporary file and a rename: readers never see half a file."""
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
@@ -233,7 +239,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
                 state["best_validation"], state["best_step"] = mean, state["steps"]
                 _atomic_save(model, vecnorm, out / "best")
         _atomic_save(model, vecnorm, out / "checkpoint")
-        _atomic_write_text(state_path, json.dumps(state, indent=1))
+        atomic_write_text(state_path, json.dumps(state, indent=1))
 
     class Checkpoints(BaseCallback):
         """Checkpoint at every multiple of ``checkpoint_every`` steps (checked after each rollout)."""
