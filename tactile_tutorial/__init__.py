@@ -14,6 +14,10 @@ Modules, in the order the notebooks meet them:
 - ``hand``: the three-fingered tactile hand (after the Robotiq 3-Finger Gripper).
 - ``grasp_env``: the grasping task as a Gymnasium env, registered as ``tactile_tutorial/TactileGrasp-v0``.
 - ``baselines``: scripted floor (trust the estimate) and ceiling (oracle) policies.
+- ``information``: the information bound, what each arm's observation is worth before any RL.
+- ``training``: PPO (stable-baselines3) with checkpoints, resume, logs and the convergence criterion.
+- ``evaluation``: seeded evaluation, Wilson intervals, the arms' comparison, the paper's table.
+- ``plots``: the notebooks' figures; ``cli``: ``python -m tactile_tutorial train | evaluate | reproduce | results``.
 - ``exercises``: checkers for the notebooks' exercises, one module per notebook.
 """
 from tactile_tutorial import _gl  # noqa: F401  (must come before anything imports mujoco)

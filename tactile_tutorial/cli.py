@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import shlex
 import subprocess
 import sys
 import time
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.training import arm_name, atomic_write_text, run_name
+from tactile_tutorial.training import ARM_TUNING, arm_name, atomic_write_text, run_name
 
 
 def _on_off(value: str) -> bool:
@@ -35,9 +36,34 @@ def cmd_train(args) -> None:
     from tactile_tutorial.training import TrainConfig, train
 
     env_kwargs = json.loads(args.env_kwargs) if args.env_kwargs else {}
-    config = TrainConfig(touch=args.touch, seed=args.seed, total_steps=args.steps, env_kwargs=env_kwargs)
+    train_kwargs = json.loads(args.train_kwargs) if args.train_kwargs else {}
+    allowed = [f for f in TrainConfig.__dataclass_fields__ if f not in _SET_BY_FLAGS]
+    unknown = sorted(set(train_kwargs) - set(allowed))
+    if unknown:
+        raise SystemExit(f"--train-kwargs {args.train_kwargs!r} is invalid: unknown fields {unknown}; allowed: "
+                         f"{allowed} (touch, seed, steps and env arguments have their own flags)")
+    config = TrainConfig(touch=args.touch, seed=args.seed, total_steps=args.steps, env_kwargs=env_kwargs,
+                         **{k: tuple(v) if isinstance(v, list) else v for k, v in train_kwargs.items()})
     train(config, args.out, progress_bar=not args.no_progress)
     print(f"trained {args.out}")
+
+
+_SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
+
+
+def train_command(config: dict, out) -> str:
+    """The ``train`` command line that reproduces a run from its saved config (for its model card)."""
+    from tactile_tutorial.training import TrainConfig
+
+    defaults = TrainConfig().to_json()
+    changed = {k: v for k, v in config.items() if k not in _SET_BY_FLAGS and v != defaults.get(k)}
+    command = (f"python -m tactile_tutorial train --touch {'on' if config['touch'] else 'off'} "
+               f"--seed {config['seed']} --steps {config['total_steps']} --out {out}")
+    if config.get("env_kwargs"):
+        command += f" --env-kwargs {shlex.quote(json.dumps(config['env_kwargs']))}"
+    if changed:
+        command += f" --train-kwargs {shlex.quote(json.dumps(changed))}"
+    return command
 
 
 def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES) -> dict:
@@ -54,8 +80,7 @@ def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES) -> dict:
     outcomes = evaluate(model, env, objects, n_trials=trials)
     table = success_table({"run": outcomes})["run"]
     card = {
-        "command": f"python -m tactile_tutorial train --touch {'on' if config['touch'] else 'off'} "
-                   f"--seed {config['seed']} --steps {config['total_steps']} --out {run_dir}",
+        "command": train_command(config, run_dir),
         "arm": arm_name(config["touch"]),
         "seed": config["seed"],
         "steps": state["steps"],
@@ -79,11 +104,11 @@ def cmd_evaluate(args) -> None:
     from tactile_tutorial.grasp_env import TactileGraspEnv
 
     checkpoint = Path(args.checkpoint)
-    touch = args.touch
-    if touch is None:
-        state = checkpoint.parent / "state.json"
-        touch = json.loads(state.read_text())["config"]["touch"] if state.exists() else True
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=touch)
+    state = checkpoint.parent / "state.json"
+    config = json.loads(state.read_text())["config"] if state.exists() else {"touch": True, "env_kwargs": {}}
+    touch = config["touch"] if args.touch is None else args.touch
+    # the run's own env arguments (an ablation's phases or weights), so the checkpoint meets its own task
+    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=touch, **config.get("env_kwargs", {}))
     import torch
 
     torch.set_num_threads(1)
@@ -103,6 +128,8 @@ def cmd_reproduce(args) -> None:
         run_dir = out / run_name(touch, seed)
         cmd = [sys.executable, "-m", "tactile_tutorial", "train", "--touch", "on" if touch else "off",
                "--seed", str(seed), "--steps", str(args.steps), "--out", str(run_dir), "--no-progress"]
+        if ARM_TUNING[touch]:
+            cmd += ["--train-kwargs", json.dumps(ARM_TUNING[touch])]
         while len(running) >= args.jobs:
             running = [p for p in running if p.poll() is None]
             time.sleep(2)
@@ -169,6 +196,9 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
             per_object[name] = {"mean": float(np.mean(rates)), "sd": float(np.std(rates)), "per_seed": rates,
                                 "pooled_ci": wilson_interval(k, n), "k": k, "n": n}
         results["arms"][arm] = per_object
+        results.setdefault("runs", {})[arm] = {
+            "wall_time_s": [c["wall_time_s"] for c in arm_cards], "best_step": [c["best_step"] for c in arm_cards],
+            "steps": [c["steps"] for c in arm_cards], "command": [c["command"] for c in arm_cards]}
     t, nt = results["arms"]["touch"], results["arms"]["no_touch"]
     k_t, n_t = sum(v["k"] for v in t.values()), sum(v["n"] for v in t.values())
     k_n, n_n = sum(v["k"] for v in nt.values()), sum(v["n"] for v in nt.values())
@@ -192,6 +222,11 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
     c = results["touch_vs_no_touch"]
     lines.append(f"\nPooled over objects and seeds: touch {k_t}/{n_t}, no touch {k_n}/{n_n}; one-sided Fisher "
                  f"p = {c['p_fisher']:.2g}, two-proportion z = {c['z']:.2f}, p = {c['p_two_proportion']:.2g}.")
+    for arm, label in (("touch", "with touch"), ("no_touch", "without touch")):
+        runs = results["runs"][arm]
+        lines.append(f"Runs {label}: {min(runs['wall_time_s']):.0f}–{max(runs['wall_time_s']):.0f} s of training "
+                     f"each (two at a time), best checkpoint at {', '.join(f'{b // 1000}k' if b else 'the last' for b in runs['best_step'])} "
+                     f"of {max(runs['steps']) // 1000}k steps.")
     timing = f"Evaluation took {results['eval_time_s']} s"
     if results["train_time_s"] is not None:
         timing = f"Training took {results['train_time_s']} s (two runs at a time); " + timing.lower()
@@ -213,6 +248,8 @@ def main(argv=None) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--env-kwargs", default="", help='TactileGraspEnv arguments as JSON, for ablations, e.g. '
                    '\'{"hand_phases": ["probe", "release", "recenter", "grasp", "lift"]}\'')
+    p.add_argument("--train-kwargs", default="", help='TrainConfig fields as JSON, for tuning, e.g. '
+                   '\'{"ent_coef": 0.01, "learning_rate": 1e-4}\'')
     p.set_defaults(func=cmd_train)
     p = sub.add_parser("evaluate", help="evaluate a checkpoint on seeded trials per object")
     p.add_argument("checkpoint")

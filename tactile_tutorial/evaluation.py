@@ -26,7 +26,11 @@ class ObservationMismatch(ValueError):
 
 
 def load_policy(checkpoint: str | Path, env: TactileGraspEnv):
-    """Load an SB3 PPO checkpoint for ``env``; a wrong arm raises ``ObservationMismatch`` naming both shapes."""
+    """Load an SB3 PPO checkpoint for ``env``; a wrong arm raises ``ObservationMismatch`` naming both shapes.
+
+    If the run normalised its observations, the returned policy applies the saved statistics, so its
+    ``predict`` takes the env's raw observations either way.
+    """
     from stable_baselines3 import PPO
 
     path = Path(checkpoint)
@@ -41,6 +45,17 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv):
             f"checkpoint {path.name} expects observations of shape {want} ({arm} arm) but the env gives "
             f"{got} (touch={env.touch}); load it into TactileGraspEnv(touch={arm == 'touch'}) with the "
             "same pads and stride, or pick the other arm's checkpoint")
+    # a run trained on normalised observations saved their statistics beside the checkpoint
+    stats = path.with_name("vecnormalize.pkl" if path.stem == "checkpoint" else f"{path.stem}_vecnormalize.pkl")
+    if stats.exists():
+        import pickle
+
+        from tactile_tutorial.training import NormalizedPolicy
+
+        with open(stats, "rb") as f:
+            vecnorm = pickle.load(f)
+        if vecnorm.norm_obs:
+            return NormalizedPolicy(model, vecnorm)
     return model
 
 

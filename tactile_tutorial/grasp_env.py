@@ -5,6 +5,7 @@ its tables against the actual spaces.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -69,10 +70,13 @@ class TactileGraspEnv(gym.Env):
     grasp and lift 0.88.
 
     Why this structure (measured, ``docs/notes.md``): proprioception already reveals the pose error along
-    the closing axis (y), where the grasp self-centres; the error *across* the pads (x) is visible only to
-    touch, and only while the fingers touch the object. The gentle probe makes that contact without
+    the closing axis (y), where the grasp self-centres; the error *across* the pads (x) shows in the joints
+    only as a small difference between the two fingers on one side, and directly in the taxels, while the fingers
+    touch the object. The gentle probe makes that contact without
     shoving the object; holding the probe's readings in the observation lets a memoryless policy act on them
-    once the fingers have opened; the recenter window lets it act. ``probe_steps=0`` removes the probe (the
+    once the fingers have opened; the recenter window lets it act. The probe lasts long enough (11 steps) for
+    the slower fingers to reach the object too: after 8 steps, 9 % of the column's probes had touched with one
+    pad or none, and PPO failed exactly those grasps. ``probe_steps=0`` removes the probe (the
     ablation). With ``touch=False`` the observation drops every tactile entry and nothing else changes, so
     the two arms are comparable.
 
@@ -85,7 +89,11 @@ class TactileGraspEnv(gym.Env):
     | 3 | hand yaw increment | ``max_yaw_step`` rad |
     | 4-9 | finger joint increments: thumb, finger_b, finger_c (proximal, distal) | ``max_finger_step`` rad |
 
-    Finger increments accumulate into a correction added to the default motion's targets.
+    Finger increments accumulate into a correction added to the default motion's targets. The hand's z target
+    has a floor, the arm's workspace limit: the lowest taxel stays ``table_clearance`` above the table (at
+    the target; a hand slammed down at full speed dips ~4 mm below that for a moment). Without it
+    (``table_clearance=None``) PPO learned to press the pads into the table, which pinned the hand by
+    friction and filled the touch readings with the table.
 
     ## Observation Space
     ``Box(-inf, inf, (n,), float32)``, concatenated in this order:
@@ -145,6 +153,7 @@ class TactileGraspEnv(gym.Env):
     ``object`` (a name, a list of names, or "paper"/"all"), ``touch``, ``pose_noise``, ``yaw_noise``,
     ``estimate_jitter``, ``tactile_stride``, the phase lengths, ``probe_gain``, ``reward`` (RewardWeights),
     ``frame_skip``, ``max_hand_step``, ``max_yaw_step``, ``max_finger_step``, ``success_height``,
+    ``table_clearance`` (m, or None),
     ``hand_phases`` and ``finger_phases`` (the phases in which the hand and finger actions take effect),
     ``render_mode`` ("rgb_array"), ``hand`` (HandConfig).
 
@@ -162,7 +171,7 @@ class TactileGraspEnv(gym.Env):
         yaw_noise: float = 0.1,
         estimate_jitter: float = 0.0,
         tactile_stride: int = 1,
-        probe_steps: int = 8,
+        probe_steps: int = 11,
         release_steps: int = 2,
         recenter_steps: int = 5,
         grasp_steps: int = 8,
@@ -177,12 +186,21 @@ class TactileGraspEnv(gym.Env):
         success_height: float = 0.05,
         workspace: float = 0.03,
         grasp_height_offset: float = -0.006,
+        table_clearance: float | None = 0.005,
         hand_phases: tuple[str, ...] = ("recenter", "grasp"),
         finger_phases: tuple[str, ...] = ("grasp", "lift"),
         render_mode: str | None = None,
         hand: HandConfig = HandConfig(),
     ):
         self.objects = self._object_list(object)
+        if isinstance(reward, dict):  # from JSON (the CLI's --env-kwargs): {"gamma": 5.0, ...}
+            allowed = [f.name for f in dataclasses.fields(RewardWeights)]
+            unknown = sorted(set(reward) - set(allowed))
+            if unknown:
+                raise ValueError(f"reward={reward!r} is invalid: unknown weights {unknown}; allowed: {allowed}")
+            reward = RewardWeights(**reward)
+        if not isinstance(reward, RewardWeights):
+            raise ValueError(f"reward={reward!r} is invalid: allowed: a RewardWeights or a dict of its fields")
         noise = np.asarray(pose_noise, dtype=float)
         if noise.shape != (3,) or not np.isfinite(noise).all() or (noise < 0).any():
             raise ValueError(f"pose_noise={pose_noise!r} is invalid: allowed: three standard deviations "
@@ -223,6 +241,9 @@ class TactileGraspEnv(gym.Env):
         self.action_scale = np.array([max_hand_step] * 3 + [max_yaw_step] + [max_finger_step] * 6)
         self.lift_height, self.success_height, self.workspace = lift_height, success_height, workspace
         self.grasp_height_offset = float(grasp_height_offset)
+        if table_clearance is not None and (not np.isfinite(table_clearance) or table_clearance < 0):
+            raise ValueError(f"table_clearance={table_clearance!r} is invalid: allowed: None or a number >= 0 (m)")
+        self.table_clearance = table_clearance
         self.render_mode, self.hand_config = render_mode, hand
 
         # one compiled model per object, built once: reset only picks one and writes its state
@@ -270,6 +291,8 @@ class TactileGraspEnv(gym.Env):
         self._obj_dof = m.joint("object_free").dofadr[0]
         self._obj_body = m.body("object").id
         self._readers = [TactileReader(m, f"{f}_pad") for f in FINGERS]
+        self._taxel_geoms = np.array([g for g in range(m.ngeom)
+                                      if m.body(m.geom_bodyid[g]).name.startswith(tuple(f"{f}_pad" for f in FINGERS))])
         self._full_gain = m.actuator_gainprm[self._act_finger, 0].copy()
         self._hand_origin = m.body("hand").pos.copy()
         self._pad_drop = None  # height of the pads' centre below the hand origin, measured at reset
@@ -387,6 +410,15 @@ class TactileGraspEnv(gym.Env):
 
         # targets = the default motion + the policy's accumulated corrections (in the phases it may act)
         self._hand_correction += action[:4] * self._hand_mask[phase_id]
+        if self.table_clearance is not None:
+            # the arm's workspace limit: the pads' lowest taxels stay table_clearance above the table. A
+            # policy without it learned to press the pads into the table (14 N each), which pinned the hand
+            # by friction and read the table as touch (docs/notes.md)
+            # (the lowest taxel's depth below the hand's z target is measured now: it changes as the fingers
+            # curl, and it includes the ~2 mm the hand sags below its target under gravity)
+            depth = d.ctrl[self._act_wrist[2]] - (d.geom_xpos[self._taxel_geoms, 2].min() - self.hand_config.pad.size)
+            floor = self.table_clearance + depth
+            self._hand_correction[2] = max(self._hand_correction[2], floor - self._planned_now()[2])
         self._finger_correction = np.clip(self._finger_correction + action[4:] * self._finger_mask[phase_id],
                                           -0.5, 0.5)
         finger_target = self._default_finger_targets(phase) + self._finger_correction

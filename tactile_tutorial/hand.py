@@ -49,7 +49,7 @@ class HandConfig:
 
     pad: TaxelPadConfig = field(default_factory=lambda: TaxelPadConfig(rows=3, cols=5, pitch=0.0045))
     """the fingertip pads: 3 rows (along the finger) x 5 columns (across it, along x: the axis whose pose
-    error only touch can see), 4.5 mm apart, so a contact up to ~1 cm off the pad centre is located."""
+    error touch sees directly and the joints only faintly), 4.5 mm apart, so a contact up to ~1 cm off the pad centre is located."""
     palm_half: tuple[float, float, float] = (0.045, 0.05, 0.01)
     """palm half-sizes."""
     finger_spread: float = 0.0125

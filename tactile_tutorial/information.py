@@ -18,16 +18,18 @@ from tactile_tutorial.grasp_env import PHASES, TactileGraspEnv
 RECENTER = PHASES.index("recenter")
 
 
-def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0):
+def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0, lag: int = 0):
     """Observations at the first recenter step and the hand correction (x, y) that would centre the grasp.
 
     The default motion runs with no correction up to that step, as it does for any policy that has not yet
-    acted. Returns ``(X, Y, objects)``.
+    acted. ``lag`` > 0 takes the observation that many (uncorrected) steps later instead: does what the
+    observation says about the error fade while a memoryless policy acts? Returns ``(X, Y, objects)``.
     """
     X, Y, names = [], [], []
     for episode in range(n_episodes):
         obs, info = env.reset(seed=seed + episode)
-        while env.phase_of_step[env._step] < RECENTER:
+        start = sum(env.phase_lengths[:RECENTER]) + lag
+        while env._step < start:
             obs, _, terminated, truncated, info = env.step(np.zeros(env.action_space.shape, np.float32))
             if terminated or truncated:
                 break
@@ -61,6 +63,45 @@ class RidgeModel:
         return self.features(z) @ self.weights
 
 
+@dataclass
+class NearestNeighbours:
+    """k-nearest-neighbour regression on standardised observations: no assumption on the relation's shape.
+
+    The correction is a discontinuous function of the held touch (which pad touched, and whether at its
+    edge), which a quadratic misses: on the column the ridge controller re-centred 88 % of grasps and this
+    one 98 % (``docs/notes.md``). The absolute estimated position is left out (``columns``): it says where
+    the object is believed to be, nothing about the error, and would dominate the distances.
+    """
+
+    X: np.ndarray
+    Y: np.ndarray
+    mean: np.ndarray
+    scale: np.ndarray
+    columns: np.ndarray
+    k: int = 5
+
+    @classmethod
+    def fit(cls, X: np.ndarray, Y: np.ndarray, columns: np.ndarray | None = None, k: int = 5):
+        columns = np.arange(X.shape[1]) if columns is None else np.asarray(columns)
+        Z = X[:, columns]
+        mean, scale = Z.mean(axis=0), Z.std(axis=0)
+        keep = scale > 1e-9  # constant features (the phase at the decision point) carry nothing
+        columns, mean, scale = columns[keep], mean[keep], scale[keep]
+        return cls((X[:, columns] - mean) / scale, np.asarray(Y), mean, scale, columns, k)
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        Z = (np.atleast_2d(X)[:, self.columns] - self.mean) / self.scale
+        distances = ((Z[:, None, :] - self.X[None]) ** 2).sum(axis=-1)
+        nearest = np.argsort(distances, axis=1)[:, :self.k]
+        return self.Y[nearest].mean(axis=1)
+
+
+def informative_columns(env: TactileGraspEnv) -> np.ndarray:
+    """Every observation index except the estimated x and y position (absolute, not an error)."""
+    estimate = env.observation_slices["object_estimate"]
+    return np.array([i for i in range(env.observation_space.shape[0]) if i not in (estimate.start, estimate.start + 1)])
+
+
 def r_squared(Y: np.ndarray, prediction: np.ndarray) -> np.ndarray:
     """Per output column: 1 - residual variance / variance."""
     return 1 - ((Y - prediction) ** 2).mean(axis=0) / Y.var(axis=0)
@@ -83,15 +124,20 @@ class RecenterController:
         return action
 
 
-def information_bound(touch: bool, n_fit: int = 600, n_eval: int = 100, seed: int = 0, **env_kwargs) -> dict:
+def information_bound(touch: bool, n_fit: int = 600, n_eval: int = 100, seed: int = 0, model: str = "knn",
+                      **env_kwargs) -> dict:
     """Fit on ``n_fit`` episodes (seeds from ``seed + 10**6``), score R^2 and controller success on others.
 
-    Returns ``{"r2": (x, y), "success": {object: rate}, "model": RidgeModel}``. The fitting seeds are
-    disjoint from the evaluation seeds ``seed .. seed + n_eval - 1`` used everywhere else.
+    ``model`` is ``"knn"`` (``NearestNeighbours``, the default: it assumes nothing about the relation's
+    shape) or ``"ridge"`` (``RidgeModel``). Returns ``{"r2": (x, y), "success": {object: rate}, "model"}``.
+    The fitting seeds are disjoint from the evaluation seeds ``seed .. seed + n_eval - 1`` used everywhere
+    else.
     """
+    if model not in ("knn", "ridge"):
+        raise ValueError(f"model={model!r} is invalid: allowed: 'knn' or 'ridge'")
     env = TactileGraspEnv(touch=touch, **env_kwargs)
     X, Y, _ = decision_point_dataset(env, n_fit, seed=seed + 10**6)
-    model = RidgeModel.fit(X, Y)
+    model = NearestNeighbours.fit(X, Y, informative_columns(env)) if model == "knn" else RidgeModel.fit(X, Y)
     X_test, Y_test, _ = decision_point_dataset(env, max(n_eval, 50), seed=seed)
     return {
         "r2": tuple(r_squared(Y_test, model.predict(X_test))),

@@ -53,7 +53,7 @@ class TrainConfig:
     learning_rate: float = 3e-4
     """initial Adam step size, decayed linearly to 0 (stabilises the end of training)."""
     gamma: float = 0.99
-    """discount: an episode is 33 steps, so the success bonus is worth ~0.72 of itself at the first step."""
+    """discount: an episode is 36 steps, so the success bonus is worth ~0.70 of itself at the first step."""
     gae_lambda: float = 0.95
     """GAE bias/variance trade-off (SB3 default)."""
     clip_range: float = 0.2
@@ -72,17 +72,29 @@ class TrainConfig:
     """validation episodes per object at each checkpoint, on seeds VALIDATION_SEED + i."""
     env_kwargs: dict = field(default_factory=dict)
     """extra TactileGraspEnv arguments (noise, phase lengths, ...), the same for both arms."""
+    train_noise_scale: float = 1.0
+    """training envs draw pose errors this many times wider than the env's (validation and evaluation do
+    not): the large errors the test visits are rare at 1.0, and a policy sees too few to learn them."""
+    normalize_observation: bool = False
+    """VecNormalize on observations too (running mean and std, saved beside each checkpoint)."""
 
     def __post_init__(self):
         for name in ("total_steps", "n_envs", "n_steps", "batch_size", "n_epochs", "checkpoint_every"):
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or value < 1:
                 raise ValueError(f"TrainConfig.{name}={value!r} is invalid: allowed: an integer >= 1")
+        if not np.isfinite(self.train_noise_scale) or self.train_noise_scale <= 0:
+            raise ValueError(f"TrainConfig.train_noise_scale={self.train_noise_scale!r} is invalid: allowed: > 0")
         if self.n_validation < 0:
             raise ValueError(f"TrainConfig.n_validation={self.n_validation!r} is invalid: allowed: >= 0")
 
     def to_json(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
+
+
+ARM_TUNING: dict[bool, dict] = {True: {}, False: {}}
+"""each arm's own changes to ``TrainConfig`` (``reproduce`` trains with them), chosen on validation seeds by
+the sweep in ``docs/notes.md``; both arms share everything else."""
 
 
 def arm_name(touch: bool) -> str:
@@ -99,8 +111,10 @@ def make_env(config: TrainConfig, index: int = 0):
     from stable_baselines3.common.monitor import Monitor
 
     def _init():
-        env = Monitor(TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs),
-                      info_keywords=("is_success",))
+        base = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
+        base.pose_noise = config.train_noise_scale * base.pose_noise   # training envs only (see the field)
+        base.yaw_noise = config.train_noise_scale * base.yaw_noise
+        env = Monitor(base, info_keywords=("is_success",))
         env.reset(seed=10**6 + 1000 * config.seed + index)
         return env
 
@@ -137,13 +151,34 @@ def versions() -> dict:
             "numpy": np.__version__}
 
 
-def policy_success(model, config: TrainConfig, seeds: range) -> dict[str, float]:
-    """Deterministic success per object of ``model`` on the given (consecutive) seeds."""
+class NormalizedPolicy:
+    """A model plus the observation statistics it was trained with: ``predict`` on raw env observations."""
+
+    def __init__(self, model, vecnorm=None):
+        self.model, self.vecnorm = model, vecnorm
+        self.observation_space = model.observation_space
+
+    def predict(self, obs, deterministic=True):
+        if self.vecnorm is not None and self.vecnorm.norm_obs:
+            obs = self.vecnorm.normalize_obs(obs)
+        return self.model.predict(obs, deterministic=deterministic)
+
+
+def policy_success(model, config: TrainConfig, seeds: range, stagger: int = 0) -> dict[str, float]:
+    """Deterministic success per object of ``model`` on the given (consecutive) seeds.
+
+    A seed fixes the pose error whatever the object, so the same seeds give every object the same errors.
+    ``stagger`` shifts object i's seeds by ``i * stagger``: validation uses it, so its 4 x 25 episodes hold
+    100 different pose errors, not 25 (with 25 shared ones, easy draws made every object look easy at once).
+    """
     from tactile_tutorial.evaluation import evaluate
 
     env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
-    outcomes = evaluate(model, env, config.objects, n_trials=len(seeds), seed=seeds.start)
-    return {name: float(np.mean(wins)) for name, wins in outcomes.items()}
+    success = {}
+    for i, name in enumerate(config.objects):
+        wins = evaluate(model, env, [name], n_trials=len(seeds), seed=seeds.start + i * stagger)[name]
+        success[name] = float(np.mean(wins))
+    return success
 
 
 def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, verbose: int = 0):
@@ -167,7 +202,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
             raise ValueError(f"{out} holds a run with another config; use a new folder or the same config "
                              "(only total_steps may change).\n"
                              f"saved: {state['config']}\nasked: {config.to_json()}")
-        if config.normalize_reward:
+        if config.normalize_reward or config.normalize_observation:
             venv = VecNormalize.load(str(out / "vecnormalize.pkl"), venv)
         model = PPO.load(out / "checkpoint.zip", env=venv, device="cpu")
         _truncate_csv(out / "episodes.csv", state["steps"])
@@ -175,8 +210,9 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     else:
         state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0,
                  "versions": versions()}
-        if config.normalize_reward:
-            venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=config.gamma)
+        if config.normalize_reward or config.normalize_observation:
+            venv = VecNormalize(venv, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
+                                gamma=config.gamma)
         lr = config.learning_rate
         model = PPO(
             "MlpPolicy", venv, n_steps=config.n_steps, batch_size=config.batch_size, n_epochs=config.n_epochs,
@@ -186,7 +222,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         )
     state["config"] = config.to_json()
     model.set_logger(configure(str(out), ["csv", "tensorboard"] + (["stdout"] if verbose else [])))
-    vecnorm = venv if config.normalize_reward else None
+    vecnorm = venv if config.normalize_reward or config.normalize_observation else None
 
     class EpisodeLog(BaseCallback):
         """Sums every reward term per episode and writes one CSV row per finished episode."""
@@ -232,7 +268,8 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         state["steps"] = int(model.num_timesteps)
         state["wall_time"] = base_wall + time.time() - started
         if config.n_validation:
-            val = policy_success(model, config, range(VALIDATION_SEED, VALIDATION_SEED + config.n_validation))
+            val = policy_success(NormalizedPolicy(model, vecnorm), config, range(VALIDATION_SEED, VALIDATION_SEED + config.n_validation),
+                                 stagger=10_000)
             mean = float(np.mean(list(val.values())))
             _append_csv(out / "validation.csv", {"step": state["steps"], "mean": mean, **val})
             if mean > state["best_validation"]:

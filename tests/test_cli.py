@@ -32,3 +32,23 @@ def test_bad_touch_value_is_rejected(capsys):
     with pytest.raises(SystemExit):
         main(["train", "--touch", "maybe", "--out", "x"])
     assert "--touch 'maybe' is invalid: allowed: on, off" in capsys.readouterr().err
+
+
+def test_a_model_card_command_reproduces_the_config(tmp_path, monkeypatch):
+    """The card's command, parsed again, gives back the saved config: tuning and env arguments included."""
+    import shlex
+
+    import tactile_tutorial.training as training
+    from tactile_tutorial.cli import train_command
+
+    config = TrainConfig(touch=False, seed=3, total_steps=1000, ent_coef=0.01, net_arch=(64, 64),
+                         env_kwargs={"probe_steps": 8}).to_json()
+    seen = {}
+    monkeypatch.setattr(training, "train", lambda cfg, out, progress_bar=True: seen.update(config=cfg.to_json()))
+    main(shlex.split(train_command(config, tmp_path / "run"))[3:])   # without "python -m tactile_tutorial"
+    assert seen["config"] == config
+
+
+def test_unknown_train_kwargs_are_named(capsys):
+    with pytest.raises(SystemExit, match="unknown fields \\['lr'\\].*'learning_rate'"):
+        main(["train", "--touch", "on", "--out", "x", "--train-kwargs", '{"lr": 0.1}'])

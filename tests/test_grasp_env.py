@@ -111,6 +111,8 @@ BAD = [
     (dict(grasp_steps=0), "grasp_steps=0"),
     (dict(render_mode="human"), "render_mode='human'"),
     (dict(yaw_noise=-1), "yaw_noise=-1"),
+    (dict(reward={"gama": 5.0}), "unknown weights \\['gama'\\].*'gamma'"),
+    (dict(reward=5.0), "reward=5.0.*RewardWeights"),
 ]
 
 
@@ -118,6 +120,13 @@ BAD = [
 def test_bad_arguments_say_what_is_allowed(kwargs, message):
     with pytest.raises(ValueError, match=message):
         TactileGraspEnv(**kwargs)
+
+
+def test_reward_weights_from_json_are_the_dataclass():
+    """The CLI's ``--env-kwargs`` is JSON, so a dict of weights must mean the same as RewardWeights."""
+    from tactile_tutorial.grasp_env import RewardWeights
+
+    assert TactileGraspEnv(object="sphere", reward={"gamma": 5.0}).reward_weights == RewardWeights(gamma=5.0)
 
 
 def test_render_shows_taxels_coloured_by_force():
@@ -139,3 +148,22 @@ def test_oracle_lifts_where_trusting_the_estimate_fails(env):
     assert not run_episode(env, planned_pose_policy, 0, options)["is_success"]
     result = run_episode(env, oracle_policy, 0, options)
     assert result["is_success"] and result["object_height"] > 0.05
+
+
+@pytest.mark.parametrize("clearance, touches_table", [(0.005, False), (None, True)])
+def test_the_workspace_limit_keeps_the_pads_off_the_table(clearance, touches_table):
+    """A hand driven straight down stops above the table; without the limit its taxels press into it."""
+    env = TactileGraspEnv(object="capsule", table_clearance=clearance,
+                          hand_phases=("probe", "release", "recenter", "grasp", "lift"))
+    env.reset(seed=0)
+    m, d, table = env.model, env.data, env.model.geom("table").id
+    down = np.zeros(10, np.float32)
+    down[2] = -1.0
+    touched = False
+    for _ in range(15):  # probe, release and recenter: the fingers are open, only the hand moves down
+        env.step(down)
+        for c in d.contact[:d.ncon]:
+            other = c.geom2 if c.geom1 == table else c.geom1 if c.geom2 == table else None
+            touched |= other is not None and m.body(m.geom_bodyid[other]).name.startswith(
+                tuple(f"{f}_pad" for f in ("thumb", "finger_b", "finger_c")))
+    assert touched == touches_table

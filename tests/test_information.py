@@ -18,9 +18,11 @@ def test_decision_point_is_the_first_recenter_step_and_targets_are_the_true_corr
     assert X.shape == (4, env.observation_space.shape[0]) and names == ["column"] * 4
     phase = X[:, env.observation_slices["phase"]]
     assert (phase[:, 2] == 1).all() and (phase[:, -1] == 0).all()
-    # the column is round and barely moved by the gentle probe: the correction is minus the estimate error
+    # the column is round; the gentle probe leaves it in place across the pads (x) and nudges it along the
+    # closing axis (y, where the fingers centre it): the correction is minus the estimate error, plus the nudge
     errors = np.array([env.reset(seed=s)[1]["pose_error"][:2] for s in range(4)])
-    assert np.allclose(Y, -errors, atol=0.005)
+    assert np.allclose(Y[:, 0], -errors[:, 0], atol=0.001)
+    assert np.allclose(Y[:, 1], -errors[:, 1], atol=0.006)
 
 
 def test_a_perfect_prediction_recenters_like_the_oracle():

@@ -58,6 +58,8 @@ def test_loading_a_checkpoint_into_the_other_arm_says_which_shapes(run):
 def test_bad_config_is_rejected():
     with pytest.raises(ValueError, match="n_envs=0"):
         TrainConfig(n_envs=0)
+    with pytest.raises(ValueError, match="train_noise_scale=0.0.*> 0"):
+        TrainConfig(train_noise_scale=0.0)
 
 
 def test_convergence_criterion():
@@ -79,3 +81,50 @@ def test_statistics():
     assert wilson_interval(100, 100)[1] == 1.0 and wilson_interval(0, 100)[0] == 0.0
     assert compare_arms(95, 100, 80, 100)["p_fisher"] < 0.01
     assert compare_arms(80, 100, 80, 100)["p_fisher"] > 0.5
+
+
+def test_training_envs_draw_wider_errors_only_when_asked():
+    from tactile_tutorial.training import make_env
+
+    wide = make_env(TrainConfig(train_noise_scale=1.5))().unwrapped
+    assert np.allclose(wide.pose_noise, 1.5 * TactileGraspEnv().pose_noise) and np.isclose(wide.yaw_noise, 0.15)
+
+
+def test_validation_gives_every_object_its_own_pose_errors(monkeypatch):
+    """A seed fixes the pose error whatever the object: staggered seeds make 4 x n validation episodes hold
+    4 x n different errors, so one lucky set of easy draws cannot make every object look easy at once."""
+    from tactile_tutorial.training import policy_success
+
+    class ZeroPolicy:
+        def predict(self, obs, deterministic=True):
+            return np.zeros(10, np.float32), None
+
+    config = TrainConfig(touch=False, objects=("sphere", "column"))
+    seen = []
+    original = TactileGraspEnv.reset
+
+    def recording_reset(self, *, seed=None, options=None):
+        obs, info = original(self, seed=seed, options=options)
+        seen.append((self.object_name, tuple(self.true_pose_error())))
+        return obs, info
+
+    monkeypatch.setattr(TactileGraspEnv, "reset", recording_reset)
+    policy_success(ZeroPolicy(), config, range(100, 103), stagger=1000)
+    staggered = {error for _, error in seen}
+    seen.clear()
+    policy_success(ZeroPolicy(), config, range(100, 103))
+    shared = {error for _, error in seen}
+    assert len(staggered) == 6 and len(shared) == 3
+
+
+def test_a_run_on_normalised_observations_loads_as_a_policy_on_raw_ones(tmp_path):
+    from tactile_tutorial.training import NormalizedPolicy
+
+    train(TrainConfig(touch=False, seed=0, normalize_observation=True, **TINY), tmp_path, progress_bar=False)
+    env = TactileGraspEnv(object="column", touch=False)
+    policy = load_policy(tmp_path / "best.zip", env)
+    assert isinstance(policy, NormalizedPolicy) and policy.vecnorm.norm_obs
+    obs, _ = env.reset(seed=0)
+    action, _ = policy.predict(obs)
+    expected, _ = policy.model.predict(policy.vecnorm.normalize_obs(obs), deterministic=True)
+    assert np.array_equal(action, expected)
