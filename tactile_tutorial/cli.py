@@ -145,6 +145,12 @@ def cmd_reproduce(args) -> None:
     cmd_results(args)
 
 
+def _one_thread() -> None:
+    import torch
+
+    torch.set_num_threads(1)
+
+
 def cmd_results(args) -> None:
     """Evaluate every run in ``--out`` plus the scripted baselines and information bounds; write the table."""
     import torch
@@ -155,7 +161,16 @@ def cmd_results(args) -> None:
     if not runs:
         raise SystemExit(f"no trained runs (folders *_seed* with best.zip) in {out}")
     started = time.time()
-    cards = [evaluate_run(run, args.trials) for run in runs]
+    jobs = max(1, getattr(args, "jobs", 1))
+    if jobs == 1:
+        cards = [evaluate_run(run, args.trials) for run in runs]
+    else:  # one run per process, one process per core: the episodes are independent and seeded
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=_one_thread) as pool:
+            cards = list(pool.map(evaluate_run, runs, [args.trials] * len(runs)))
     eval_time = time.time() - started
     baselines = baseline_rows(args.trials, n_fit=getattr(args, "bound_fit", 600))
     write_results(out, cards, baselines, train_time=getattr(args, "train_time", None),
@@ -267,6 +282,7 @@ def main(argv=None) -> None:
     p.add_argument("--trials", type=int, default=100)
     p.add_argument("--bound-fit", type=int, default=600, help="episodes to fit each information bound on")
     p.add_argument("--out", default="assets/checkpoints")
+    p.add_argument("--jobs", type=int, default=2, help="evaluation processes at once (one per core)")
     p.set_defaults(func=cmd_results)
     args = parser.parse_args(argv)
     args.func(args)
