@@ -25,3 +25,19 @@ def _compare(name, fn, reference, cases, rtol=1e-6, atol=1e-12) -> bool:
         if got is None or not np.allclose(np.asarray(got, dtype=float), want, rtol=rtol, atol=atol):
             failures.append(f"{name}{args} returned {got!r}, expected {want!r}")
     return _report(name, failures)
+
+
+def _check_cases(label: str, cases: dict, call, judge) -> bool:
+    """Run the reader's ``call(*args)`` on each named case; ``judge(name, args, got)`` returns ``None`` when
+    the result is right, else what is wrong (with a hint). A raising ``call`` is reported, never a crash."""
+    failures = []
+    for name, args in cases.items():
+        try:
+            got = call(*args)
+        except Exception as exc:  # the reader's code may raise anything; report it, do not crash
+            failures.append(f"{name}: raised {type(exc).__name__}: {exc}")
+            continue
+        problem = judge(name, args, got)
+        if problem:
+            failures.append(f"{name}: {problem}")
+    return _report(label, failures)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.exercises._check import _check_cases
 from tactile_tutorial.objects import SHAPES, ObjectShape, geom_volume
 
 GEOM_TYPES = ("sphere", "capsule", "cylinder", "ellipsoid", "box")
@@ -41,21 +41,22 @@ def _cases():
 
 def check_geom_volume(fn) -> bool:
     """Compare ``fn(geom, size)`` with the formulas and with MuJoCo's own computed volume."""
-    failures = []
-    for name, (geom, size) in _cases().items():
+    cases = _cases()
+    for geom, size in cases.values():
+        assert np.isclose(geom_volume_reference(geom, size), mujoco_volume(geom, size), rtol=1e-6), \
+            "reference disagrees with MuJoCo"
+
+    def judge(name, args, got):
+        geom, size = args
         want = geom_volume_reference(geom, size)
-        assert np.isclose(want, mujoco_volume(geom, size), rtol=1e-6), "reference disagrees with MuJoCo"
-        try:
-            got = float(fn(geom, tuple(size)))
-        except Exception as exc:  # the reader's code may raise anything; report it, do not crash
-            failures.append(f"{name}: raised {type(exc).__name__}: {exc}")
-            continue
-        if not np.isclose(got, want, rtol=1e-6, atol=0.0):
-            ratio = got / want if want else np.nan
-            hint = ""
-            if any(np.isclose(ratio, r) for r in (1 / 8, 1 / 4, 1 / 2)):
-                hint = " (MuJoCo sizes are half-sizes and half-lengths: the full extent is twice the size)"
-            elif geom == "capsule" and np.isclose(got, np.pi * size[0] ** 2 * 2 * size[1]):
-                hint = " (a capsule also has two hemispherical caps)"
-            failures.append(f"{name}: got {got * 1e6:.4g} cm^3, expected {want * 1e6:.4g} cm^3{hint}")
-    return _report("geom_volume", failures)
+        if np.isclose(got, want, rtol=1e-6, atol=0.0):
+            return None
+        ratio = got / want if want else np.nan
+        hint = ""
+        if any(np.isclose(ratio, r) for r in (1 / 8, 1 / 4, 1 / 2)):
+            hint = " (MuJoCo sizes are half-sizes and half-lengths: the full extent is twice the size)"
+        elif geom == "capsule" and np.isclose(got, np.pi * size[0] ** 2 * 2 * size[1]):
+            hint = " (a capsule also has two hemispherical caps)"
+        return f"got {got * 1e6:.4g} cm^3, expected {want * 1e6:.4g} cm^3{hint}"
+
+    return _check_cases("geom_volume", cases, lambda geom, size: float(fn(geom, tuple(size))), judge)

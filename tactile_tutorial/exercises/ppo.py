@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.exercises._check import _check_cases
 from tactile_tutorial.exercises.reward import TERMS
 
 NOT_TERMS = ("step", "object", "return", "is_success", "physics_error")
@@ -195,22 +195,22 @@ def _surrogate_cases():
 def check_clipped_surrogate(fn) -> bool:
     """Check ``fn(ratio, advantage, clip_range) -> float`` (the mean clipped surrogate) on cases that each
     catch one mistake, against the reference and against stable-baselines3's own formula."""
-    failures = []
-    for name, (r, a, eps) in _surrogate_cases().items():
-        want = clipped_surrogate_reference(r, a, eps)
-        assert np.isclose(want, -_sb3_loss(r, a, eps), rtol=1e-12, atol=1e-12)  # reference == SB3
-        try:
-            got = fn(np.array(r, dtype=float), np.array(a, dtype=float), eps)
-        except Exception as exc:  # the reader's code may raise anything; report it, do not crash
-            failures.append(f"{name}: raised {type(exc).__name__}: {exc}")
-            continue
-        if got is None or np.ndim(got) != 0 or not np.isclose(float(got), want, rtol=1e-9, atol=1e-12):
-            hint = ""
-            if "not clipped" in name:
-                hint = " (take the min of r A and clip(r) A: the clip only ever removes an incentive)"
-            elif "clipped at" in name:
-                hint = " (clip the ratio to [1 - eps, 1 + eps] before multiplying by A)"
-            elif got is not None and np.ndim(got) != 0:
-                hint = " (return the mean over the samples, a single number)"
-            failures.append(f"{name}: returned {got!r}, expected {want!r}{hint}")
-    return _report("clipped_surrogate", failures)
+    cases = _surrogate_cases()
+    for r, a, eps in cases.values():
+        assert np.isclose(clipped_surrogate_reference(r, a, eps), -_sb3_loss(r, a, eps), rtol=1e-12, atol=1e-12)
+
+    def judge(name, args, got):
+        want = clipped_surrogate_reference(*args)
+        if got is not None and np.ndim(got) == 0 and np.isclose(float(got), want, rtol=1e-9, atol=1e-12):
+            return None
+        hint = ""
+        if "not clipped" in name:
+            hint = " (take the min of r A and clip(r) A: the clip only ever removes an incentive)"
+        elif "clipped at" in name:
+            hint = " (clip the ratio to [1 - eps, 1 + eps] before multiplying by A)"
+        elif got is not None and np.ndim(got) != 0:
+            hint = " (return the mean over the samples, a single number)"
+        return f"returned {got!r}, expected {want!r}{hint}"
+
+    return _check_cases("clipped_surrogate", cases,
+                        lambda r, a, eps: fn(np.array(r, dtype=float), np.array(a, dtype=float), eps), judge)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.exercises._check import _check_cases
 from tactile_tutorial.grasp_env import CONTACT_THRESHOLD, PHASES, RewardWeights, TactileGraspEnv
 
 TERMS = ("contact", "hand_displacement", "finger_deviation", "object_position", "object_orientation", "lift",
@@ -139,29 +139,26 @@ def _cases():
 def check_contact_term(fn, episode_forces=None, episode_contact=None, beta: float = 1.0) -> bool:
     """Check ``fn(pad_forces, beta) -> beta * T`` on edge cases and, when given, on an episode's logged pad
     forces (``episode_forces``: (steps, 3, rows, cols)) against the env's logged contact term."""
-    failures = []
     cases = dict(_cases())
     if episode_forces is not None:
         for k, forces in enumerate(episode_forces):
             cases[f"step {k} of the logged episode"] = (forces, beta)
-    for k, (name, (forces, b)) in enumerate(cases.items()):
-        want = contact_term_reference(forces, b)
+
+    def judge(name, args, got):
+        want = contact_term_reference(*args)
         if episode_contact is not None and name.startswith("step "):
             want = float(episode_contact[int(name.split()[1])])
-        try:
-            got = fn(np.array(forces), b)
-        except Exception as exc:  # the reader's code may raise anything; report it, do not crash
-            failures.append(f"{name}: raised {type(exc).__name__}: {exc}")
-            continue
-        if got is None or np.ndim(got) != 0 or not np.isclose(float(got), want, rtol=1e-9, atol=1e-12):
-            hint = ""
-            if "each below" in name:
-                hint = " (threshold each pad's total force, not single taxels)"
-            elif "exactly at" in name:
-                hint = " (in contact means strictly above the threshold)"
-            elif "every taxel lit" in name:
-                hint = " (T counts fingertips, not taxels)"
-            elif "their sum above" in name:
-                hint = " (sum over each pad's taxels, not over all pads)"
-            failures.append(f"{name}: returned {got!r}, expected {want!r}{hint}")
-    return _report("contact_term", failures)
+        if got is not None and np.ndim(got) == 0 and np.isclose(float(got), want, rtol=1e-9, atol=1e-12):
+            return None
+        hint = ""
+        if "each below" in name:
+            hint = " (threshold each pad's total force, not single taxels)"
+        elif "exactly at" in name:
+            hint = " (in contact means strictly above the threshold)"
+        elif "every taxel lit" in name:
+            hint = " (T counts fingertips, not taxels)"
+        elif "their sum above" in name:
+            hint = " (sum over each pad's taxels, not over all pads)"
+        return f"returned {got!r}, expected {want!r}{hint}"
+
+    return _check_cases("contact_term", cases, lambda forces, b: fn(np.array(forces), b), judge)

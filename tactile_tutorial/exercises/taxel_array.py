@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.exercises._check import _check_cases
 
 
 def contact_covariance_reference(image, pitch: float = 1.0) -> np.ndarray:
@@ -46,22 +46,20 @@ def _cases():
 
 def check_contact_covariance(fn) -> bool:
     """Compare ``fn(image, pitch)`` with the reference on lines, spots, a diagonal and random images."""
-    failures = []
-    for name, (image, pitch) in _cases().items():
+    def judge(name, args, got):
+        image, pitch = args
         want = contact_covariance_reference(image, pitch)
-        try:
-            got = np.asarray(fn(image.copy(), pitch), dtype=float)
-        except Exception as exc:  # the reader's code may raise anything; report it, do not crash
-            failures.append(f"{name}: raised {type(exc).__name__}: {exc}")
-            continue
         if got.shape != (2, 2):
-            failures.append(f"{name}: returned shape {got.shape}, expected a (2, 2) matrix")
-        elif not np.allclose(got, want, rtol=1e-6, atol=1e-12 * pitch**2):
-            hint = ""
-            if np.allclose(got[::-1, ::-1], want, rtol=1e-6, atol=1e-12 * pitch**2):
-                hint = " (x and y swapped? x runs along columns j, y along rows i)"
-            elif np.allclose(np.diag(got), np.diag(want), rtol=1e-6, atol=1e-12 * pitch**2):
-                hint = " (the diagonal is right: check Sxy)"
-            failures.append(f"{name}: got {np.round(got / pitch**2, 4).tolist()} pitch^2, expected "
-                            f"{np.round(want / pitch**2, 4).tolist()} pitch^2{hint}")
-    return _report("contact_covariance", failures)
+            return f"returned shape {got.shape}, expected a (2, 2) matrix"
+        if np.allclose(got, want, rtol=1e-6, atol=1e-12 * pitch**2):
+            return None
+        hint = ""
+        if np.allclose(got[::-1, ::-1], want, rtol=1e-6, atol=1e-12 * pitch**2):
+            hint = " (x and y swapped? x runs along columns j, y along rows i)"
+        elif np.allclose(np.diag(got), np.diag(want), rtol=1e-6, atol=1e-12 * pitch**2):
+            hint = " (the diagonal is right: check Sxy)"
+        return (f"got {np.round(got / pitch**2, 4).tolist()} pitch^2, expected "
+                f"{np.round(want / pitch**2, 4).tolist()} pitch^2{hint}")
+
+    return _check_cases("contact_covariance", _cases(),
+                        lambda image, pitch: np.asarray(fn(image.copy(), pitch), dtype=float), judge)
