@@ -32,6 +32,10 @@ def _on_off(value: str) -> bool:
     return value == "on"
 
 
+_SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
+"""TrainConfig fields the train command sets with its own flags, not through --train-kwargs."""
+
+
 def cmd_train(args) -> None:
     from tactile_tutorial.training import TrainConfig, train
 
@@ -47,8 +51,6 @@ def cmd_train(args) -> None:
     train(config, args.out, progress_bar=not args.no_progress)
     print(f"trained {args.out}")
 
-
-_SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
 
 
 def train_command(config: dict, out) -> str:

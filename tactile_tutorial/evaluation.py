@@ -21,6 +21,19 @@ PAPER_TABLE = {
 """the paper's Table I: success rates with and without tactile feedback."""
 
 
+class NormalizedPolicy:
+    """A model plus the observation statistics it was trained with: ``predict`` on raw env observations."""
+
+    def __init__(self, model, vecnorm=None):
+        self.model, self.vecnorm = model, vecnorm
+        self.observation_space = model.observation_space
+
+    def predict(self, obs, deterministic=True):
+        if self.vecnorm is not None and self.vecnorm.norm_obs:
+            obs = self.vecnorm.normalize_obs(obs)
+        return self.model.predict(obs, deterministic=deterministic)
+
+
 class ObservationMismatch(ValueError):
     """A checkpoint was loaded into an env whose observation it was not trained on."""
 
@@ -49,8 +62,6 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv):
     stats = path.with_name("vecnormalize.pkl" if path.stem == "checkpoint" else f"{path.stem}_vecnormalize.pkl")
     if stats.exists():
         import pickle
-
-        from tactile_tutorial.training import NormalizedPolicy
 
         with open(stats, "rb") as f:
             vecnorm = pickle.load(f)

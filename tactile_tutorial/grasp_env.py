@@ -410,6 +410,7 @@ class TactileGraspEnv(gym.Env):
 
         # targets = the default motion + the policy's accumulated corrections (in the phases it may act)
         self._hand_correction += action[:4] * self._hand_mask[phase_id]
+        plan = self._planned_now()
         if self.table_clearance is not None:
             # the arm's workspace limit: the pads' lowest taxels stay table_clearance above the table. A
             # policy without it learned to press the pads into the table (14 N each), which pinned the hand
@@ -418,11 +419,11 @@ class TactileGraspEnv(gym.Env):
             # curl, and it includes the ~2 mm the hand sags below its target under gravity)
             depth = d.ctrl[self._act_wrist[2]] - (d.geom_xpos[self._taxel_geoms, 2].min() - self.hand_config.pad.size)
             floor = self.table_clearance + depth
-            self._hand_correction[2] = max(self._hand_correction[2], floor - self._planned_now()[2])
+            self._hand_correction[2] = max(self._hand_correction[2], floor - plan[2])
         self._finger_correction = np.clip(self._finger_correction + action[4:] * self._finger_mask[phase_id],
                                           -0.5, 0.5)
         finger_target = self._default_finger_targets(phase) + self._finger_correction
-        d.ctrl[self._act_wrist] = self._planned_now() + self._hand_correction
+        d.ctrl[self._act_wrist] = plan + self._hand_correction
         d.ctrl[self._act_finger] = finger_target
 
         mujoco.mj_step(m, d, nstep=self.frame_skip)

@@ -151,19 +151,6 @@ def versions() -> dict:
             "numpy": np.__version__}
 
 
-class NormalizedPolicy:
-    """A model plus the observation statistics it was trained with: ``predict`` on raw env observations."""
-
-    def __init__(self, model, vecnorm=None):
-        self.model, self.vecnorm = model, vecnorm
-        self.observation_space = model.observation_space
-
-    def predict(self, obs, deterministic=True):
-        if self.vecnorm is not None and self.vecnorm.norm_obs:
-            obs = self.vecnorm.normalize_obs(obs)
-        return self.model.predict(obs, deterministic=deterministic)
-
-
 def policy_success(model, config: TrainConfig, seeds: range, stagger: int = 0) -> dict[str, float]:
     """Deterministic success per object of ``model`` on the given (consecutive) seeds.
 
@@ -188,6 +175,8 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from tactile_tutorial.evaluation import NormalizedPolicy
 
     torch.set_num_threads(1)  # with 2 threads and a second busy process PPO fell from 1,700 to 61 steps/s
     out = Path(out_dir)
@@ -268,8 +257,8 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         state["steps"] = int(model.num_timesteps)
         state["wall_time"] = base_wall + time.time() - started
         if config.n_validation:
-            val = policy_success(NormalizedPolicy(model, vecnorm), config, range(VALIDATION_SEED, VALIDATION_SEED + config.n_validation),
-                                 stagger=10_000)
+            seeds = range(VALIDATION_SEED, VALIDATION_SEED + config.n_validation)
+            val = policy_success(NormalizedPolicy(model, vecnorm), config, seeds, stagger=10_000)
             mean = float(np.mean(list(val.values())))
             _append_csv(out / "validation.csv", {"step": state["steps"], "mean": mean, **val})
             if mean > state["best_validation"]:

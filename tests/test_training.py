@@ -118,7 +118,7 @@ def test_validation_gives_every_object_its_own_pose_errors(monkeypatch):
 
 
 def test_a_run_on_normalised_observations_loads_as_a_policy_on_raw_ones(tmp_path):
-    from tactile_tutorial.training import NormalizedPolicy
+    from tactile_tutorial.evaluation import NormalizedPolicy
 
     train(TrainConfig(touch=False, seed=0, normalize_observation=True, **TINY), tmp_path, progress_bar=False)
     env = TactileGraspEnv(object="column", touch=False)
