@@ -1,8 +1,8 @@
 """Command line: train one arm, evaluate a checkpoint, or reproduce the whole experiment.
 
-    python -m tactile_tutorial train --touch on --seed 0 --steps 300000 --out runs/touch_seed0
+    python -m tactile_tutorial train --touch on --seed 0 --steps 250000 --out runs/touch_seed0
     python -m tactile_tutorial evaluate runs/touch_seed0/best.zip --trials 100
-    python -m tactile_tutorial reproduce --seeds 0 1 2 --steps 300000 --out assets/checkpoints
+    python -m tactile_tutorial reproduce --seeds 0 1 2 --steps 250000 --out assets/checkpoints
     python -m tactile_tutorial results --out assets/checkpoints     (re-evaluate and re-tabulate only)
 
 ``reproduce`` trains every arm and seed (two processes at a time: one per core), evaluates each best
@@ -260,7 +260,7 @@ def main(argv=None) -> None:
     p = sub.add_parser("train", help="train one arm")
     p.add_argument("--touch", type=_on_off, required=True, help="on | off")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--steps", type=int, default=300_000)
+    p.add_argument("--steps", type=int, default=250_000)
     p.add_argument("--out", required=True, help="run folder (resumed if it holds a checkpoint)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--env-kwargs", default="", help='TactileGraspEnv arguments as JSON, for ablations, e.g. '
@@ -275,7 +275,7 @@ def main(argv=None) -> None:
     p.set_defaults(func=cmd_evaluate)
     p = sub.add_parser("reproduce", help="train all arms and seeds, evaluate, write the table")
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    p.add_argument("--steps", type=int, default=300_000)
+    p.add_argument("--steps", type=int, default=250_000)
     p.add_argument("--trials", type=int, default=100)
     p.add_argument("--jobs", type=int, default=2, help="training processes at once (one per core)")
     p.add_argument("--out", default="assets/checkpoints")

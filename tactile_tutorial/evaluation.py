@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.grasp_env import TOUCH_ONLY, TactileGraspEnv
 
 PAPER_TABLE = {
     "touch": {"column": 0.95, "capsule": 0.96, "ellipsoid": 0.92, "sphere": 0.93},
@@ -52,8 +52,8 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv):
     model = PPO.load(path, device="cpu")
     want, got = model.observation_space.shape, env.observation_space.shape
     if want != got:
-        shared = env.observation_slices["phase"].stop  # what both arms observe; touch adds to it
-        arm = "no-touch" if want == (shared,) else "touch"
+        shared = sum(s.stop - s.start for name, s in env.observation_slices.items() if name not in TOUCH_ONLY)
+        arm = "no-touch" if want == (shared,) else "touch"  # both arms observe `shared`; touch adds to it
         raise ObservationMismatch(
             f"checkpoint {path.name} expects observations of shape {want} ({arm} arm) but the env gives "
             f"{got} (touch={env.touch}); load it into TactileGraspEnv(touch={arm == 'touch'}) with the "

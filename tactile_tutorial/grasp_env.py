@@ -19,6 +19,8 @@ from tactile_tutorial.tactile import TactileReader, check_stride, downsample, fo
 
 PAPER_OBJECTS = ("column", "capsule", "ellipsoid", "sphere")
 PHASES = ("probe", "release", "recenter", "grasp", "lift")
+TOUCH_ONLY = ("tactile", "tactile_held", "contact_held")
+"""the observation slices only the touch arm has; everything else both arms observe."""
 CONTACT_THRESHOLD = 0.05
 """a fingertip is "in contact" (the paper's T) when its pad's total normal force exceeds this (N)."""
 
@@ -71,14 +73,14 @@ class TactileGraspEnv(gym.Env):
 
     Why this structure (measured, ``docs/notes.md``): proprioception already reveals the pose error along
     the closing axis (y), where the grasp self-centres; the error *across* the pads (x) shows in the joints
-    only as a small difference between the two fingers on one side, and directly in the taxels, while the fingers
-    touch the object. The gentle probe makes that contact without
-    shoving the object; holding the probe's readings in the observation lets a memoryless policy act on them
-    once the fingers have opened; the recenter window lets it act. The probe lasts long enough (11 steps) for
-    the slower fingers to reach the object too: after 8 steps, 9 % of the column's probes had touched with one
-    pad or none, and PPO failed exactly those grasps. ``probe_steps=0`` removes the probe (the
-    ablation). With ``touch=False`` the observation drops every tactile entry and nothing else changes, so
-    the two arms are comparable.
+    only as a small difference between the two fingers on one side, and directly in the taxels, while the
+    fingers touch the object. The gentle probe makes that contact without shoving the object; holding the
+    probe's readings in the observation (the taxels' for the touch arm, the finger joints' for both) lets a
+    memoryless policy act on them once the fingers have opened; the recenter window lets it act. The probe
+    lasts long enough (11 steps) for the slower fingers to reach the object too: after 8 steps, 9 % of the
+    column's probes had touched with one pad or none, and PPO failed exactly those grasps.
+    ``probe_steps=0`` removes the probe (the ablation). With ``touch=False`` the observation drops every
+    tactile entry and nothing else changes, so the two arms are comparable.
 
     ## Action Space
     ``Box(-1, 1, (10,), float32)``, scaled and added to the targets of the position actuators:
@@ -104,6 +106,7 @@ class TactileGraspEnv(gym.Env):
     | hand_pose | hand x, y, z (m) and yaw (rad), relative to the planned grasp pose | 4 |
     | object_estimate | estimated object x, y, z (m), cos and sin of 2 x yaw, world frame | 5 |
     | phase | one-hot phase and progress through it | 6 |
+    | finger_joints_held | finger joint angles, held from the last probe step (zeros before) | 6 |
     | tactile (touch only) | downsampled readings of the three pads, now | 3 x k |
     | tactile_held (touch only) | the same readings, held from the last probe step | 3 x k |
     | contact_held (touch only) | per pad: force centroid (x, y in pitches) and total force, held | 9 |
@@ -153,7 +156,8 @@ class TactileGraspEnv(gym.Env):
     ``object`` (a name, a list of names, or "paper"/"all"), ``touch``, ``pose_noise``, ``yaw_noise``,
     ``estimate_jitter``, ``tactile_stride``, the phase lengths, ``probe_gain``, ``reward`` (RewardWeights),
     ``frame_skip``, ``max_hand_step``, ``max_yaw_step``, ``max_finger_step``, ``success_height``,
-    ``table_clearance`` (m, or None),
+    ``table_clearance`` (m, or None), ``hold_joints`` (keep the probe's finger joint angles in the
+    observation, both arms; False is the ablation),
     ``hand_phases`` and ``finger_phases`` (the phases in which the hand and finger actions take effect),
     ``render_mode`` ("rgb_array"), ``hand`` (HandConfig).
 
@@ -187,6 +191,7 @@ class TactileGraspEnv(gym.Env):
         workspace: float = 0.03,
         grasp_height_offset: float = -0.006,
         table_clearance: float | None = 0.005,
+        hold_joints: bool = True,
         hand_phases: tuple[str, ...] = ("recenter", "grasp"),
         finger_phases: tuple[str, ...] = ("grasp", "lift"),
         render_mode: str | None = None,
@@ -244,6 +249,7 @@ class TactileGraspEnv(gym.Env):
         if table_clearance is not None and (not np.isfinite(table_clearance) or table_clearance < 0):
             raise ValueError(f"table_clearance={table_clearance!r} is invalid: allowed: None or a number >= 0 (m)")
         self.table_clearance = table_clearance
+        self.hold_joints = bool(hold_joints)
         self.render_mode, self.hand_config = render_mode, hand
 
         # one compiled model per object, built once: reset only picks one and writes its state
@@ -258,8 +264,10 @@ class TactileGraspEnv(gym.Env):
 
         k = len(downsample(np.zeros(hand.pad.shape), self.tactile_stride).ravel())
         sizes = dict(finger_joints=6, hand_pose=4, object_estimate=5, phase=len(PHASES) + 1)
+        if self.hold_joints:
+            sizes.update(finger_joints_held=6)
         if self.touch:
-            sizes.update(tactile=3 * k, tactile_held=3 * k, contact_held=9)
+            sizes.update(zip(TOUCH_ONLY, (3 * k, 3 * k, 9)))
         self.observation_slices, start = {}, 0
         for name, size in sizes.items():
             self.observation_slices[name] = slice(start, start + size)
@@ -379,6 +387,7 @@ class TactileGraspEnv(gym.Env):
         k = self.observation_slices.get("tactile", slice(0, 0))
         self._held_tactile = np.zeros(k.stop - k.start)
         self._held_contact = np.zeros(9)
+        self._held_joints = np.zeros(6)
         return self._observation(), self._info()
 
     def _open_targets(self):
@@ -455,7 +464,12 @@ class TactileGraspEnv(gym.Env):
         return obs, float(sum(terms.values())), terminated, False, info
 
     def _hold(self, forces):
-        """Keep the probe's last readings: the policy needs them after the fingers let go."""
+        """Keep the probe's last readings: the policy needs them after the fingers let go.
+
+        Both arms keep the finger joint angles (proprioception: where each finger stalled on the object);
+        the touch arm also keeps the pads' readings. Each arm thus gets the same memory of its own senses.
+        """
+        self._held_joints = self.data.qpos[self._qpos_finger].copy()
         self._held_tactile = self._tactile_features(forces)
         contact = []
         for image in forces:
@@ -504,6 +518,8 @@ class TactileGraspEnv(gym.Env):
             estimate[:3], [np.cos(2 * estimate[3]), np.sin(2 * estimate[3])],
             phase,
         ]
+        if self.hold_joints:
+            parts.append(self._held_joints)
         if self.touch:
             forces = self.pad_forces() if forces is None else forces
             parts += [self._tactile_features(forces), self._held_tactile, self._held_contact]

@@ -38,14 +38,16 @@ class TrainConfig:
     """the arm: observe the taxels (True) or not (False); everything else is shared."""
     seed: int = 0
     """seeds PPO, the policy's initial weights and every training env."""
-    total_steps: int = 300_000
-    """environment steps; the probe-design prototype converged in ~300k (docs/notes.md)."""
+    total_steps: int = 250_000
+    """environment steps (rounded up to whole rollouts: 253,952): a run takes under 10 minutes here with two
+    side by side; at 300k the touch arm's best checkpoint came at 150k-200k and the no-touch arm gained one
+    validation episode in 100 after 250k (docs/notes.md)."""
     objects: tuple[str, ...] = PAPER_OBJECTS
     """objects sampled per episode during training."""
     n_envs: int = 8
     """DummyVecEnv size: batches policy inference; SubprocVecEnv never paid on 2 cores."""
     n_steps: int = 512
-    """rollout length per env: 8 x 512 = 4,096 steps (~124 episodes) per update."""
+    """rollout length per env: 8 x 512 = 4,096 steps (~114 36-step episodes) per update."""
     batch_size: int = 512
     """minibatch size; large batches keep SB3's per-batch overhead (~1.5 ms) small."""
     n_epochs: int = 8
@@ -72,9 +74,11 @@ class TrainConfig:
     """validation episodes per object at each checkpoint, on seeds VALIDATION_SEED + i."""
     env_kwargs: dict = field(default_factory=dict)
     """extra TactileGraspEnv arguments (noise, phase lengths, ...), the same for both arms."""
-    train_noise_scale: float = 1.0
+    train_noise_scale: float = 1.5
     """training envs draw pose errors this many times wider than the env's (validation and evaluation do
-    not): the large errors the test visits are rare at 1.0, and a policy sees too few to learn them."""
+    not): at 1.0 errors beyond 2 sigma are 5 % of the episodes, and the policies re-centred only ~60 % of
+    them (every sphere failure of the touch arm); at 1.5 (with the held finger joints) touch seed 0 went from
+    91 % to 97 % on the sphere, and no touch from 39 % to 49 % on the column (docs/notes.md)."""
     normalize_observation: bool = False
     """VecNormalize on observations too (running mean and std, saved beside each checkpoint)."""
 
@@ -92,9 +96,12 @@ class TrainConfig:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
 
 
-ARM_TUNING: dict[bool, dict] = {True: {}, False: {}}
-"""each arm's own changes to ``TrainConfig`` (``reproduce`` trains with them), chosen on validation seeds by
-the sweep in ``docs/notes.md``; both arms share everything else."""
+ARM_TUNING: dict[bool, dict] = {True: {}, False: {"normalize_observation": True}}
+"""each arm's own changes to ``TrainConfig`` (``reproduce`` trains with them), chosen on validation seeds
+(``docs/notes.md``); both arms share everything else. The no-touch arm reads the pose error from finger
+joint angles that vary by a few hundredths of a radian: with its observation normalised, its seed-0
+validation success at 100k steps rose from 0.66 to 0.97, and its test success from 47/98/82/46/99 % to
+90/99/93/94/100 % (3 seeds). The touch arm's taxel features are of order one; it reaches 96-100 % without."""
 
 
 def arm_name(touch: bool) -> str:

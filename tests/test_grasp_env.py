@@ -21,7 +21,7 @@ def env_no_touch():
 
 def test_registered_and_made_by_id():
     made = gymnasium.make(tt.envs.ENV_ID, object="sphere", touch=False)
-    assert made.observation_space.shape == (21,)
+    assert made.observation_space.shape == (27,)
     made.close()
 
 
@@ -83,6 +83,16 @@ def test_touch_arm_sees_everything_the_no_touch_arm_sees_plus_touch(env, env_no_
         b, *_ = env_no_touch.step(np.zeros(10))
     assert np.array_equal(a[: b.shape[0]], b)
     assert a[env.observation_slices["tactile_held"]].any(), "the probe's readings are held"
+    held = env.observation_slices["finger_joints_held"]
+    assert np.array_equal(b[held], b[env.observation_slices["finger_joints"]]), "both arms hold the joints"
+    for _ in range(env.phase_lengths[1]):
+        b, *_ = env_no_touch.step(np.zeros(10))
+    assert not np.allclose(b[held], b[env.observation_slices["finger_joints"]]), "released, the hold stays"
+
+
+def test_hold_joints_false_is_the_ablation():
+    env = TactileGraspEnv(object="sphere", touch=False, hold_joints=False)
+    assert "finger_joints_held" not in env.observation_slices and env.observation_space.shape == (21,)
 
 
 def test_episode_terminates_at_the_end_of_the_schedule_and_is_never_truncated(env):

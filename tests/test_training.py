@@ -50,9 +50,16 @@ def test_resume_refuses_a_different_config(run):
 
 
 def test_loading_a_checkpoint_into_the_other_arm_says_which_shapes(run):
-    with pytest.raises(ObservationMismatch, match=r"\(120,\) \(touch arm\).*\(21,\)"):
+    with pytest.raises(ObservationMismatch, match=r"\(126,\) \(touch arm\).*\(27,\)"):
         load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=False))
     assert load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=True)) is not None
+
+
+def test_a_no_touch_checkpoint_is_named_as_such(tmp_path):
+    run = tmp_path / "no_touch"
+    train(TrainConfig(touch=False, seed=0, **TINY), run, progress_bar=False)
+    with pytest.raises(ObservationMismatch, match=r"\(27,\) \(no-touch arm\).*\(126,\).*touch=False"):
+        load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=True))
 
 
 def test_bad_config_is_rejected():
@@ -83,11 +90,13 @@ def test_statistics():
     assert compare_arms(80, 100, 80, 100)["p_fisher"] > 0.5
 
 
-def test_training_envs_draw_wider_errors_only_when_asked():
+def test_training_envs_draw_wider_errors_than_validation_and_evaluation():
     from tactile_tutorial.training import make_env
 
     wide = make_env(TrainConfig(train_noise_scale=1.5))().unwrapped
     assert np.allclose(wide.pose_noise, 1.5 * TactileGraspEnv().pose_noise) and np.isclose(wide.yaw_noise, 0.15)
+    same = make_env(TrainConfig(train_noise_scale=1.0))().unwrapped
+    assert np.allclose(same.pose_noise, TactileGraspEnv().pose_noise)
 
 
 def test_validation_gives_every_object_its_own_pose_errors(monkeypatch):
