@@ -41,3 +41,15 @@ def _check_cases(label: str, cases: dict, call, judge) -> bool:
         if problem:
             failures.append(f"{name}: {problem}")
     return _report(label, failures)
+
+
+def _scalar_judgement(name: str, got, want: float, name_hints=(), not_a_number_hint: str = ""):
+    """A judge's answer for a scalar exercise: ``None`` when ``got`` is one number close to ``want``, else
+    what is wrong, with the hint of the first ``(substring, hint)`` in ``name_hints`` found in the case's
+    name, or ``not_a_number_hint`` when ``got`` is not a single number."""
+    if got is not None and np.ndim(got) == 0 and np.isclose(float(got), want, rtol=1e-9, atol=1e-12):
+        return None
+    hint = next((text for key, text in name_hints if key in name), "")
+    if not hint and got is not None and np.ndim(got) != 0:
+        hint = not_a_number_hint
+    return f"returned {got!r}, expected {want!r}{hint}"

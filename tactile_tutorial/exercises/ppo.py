@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _check_cases
+from tactile_tutorial.exercises._check import _check_cases, _scalar_judgement
 from tactile_tutorial.exercises.reward import TERMS
 
 NOT_TERMS = ("step", "object", "return", "is_success", "physics_error")
@@ -199,18 +199,12 @@ def check_clipped_surrogate(fn) -> bool:
     for r, a, eps in cases.values():
         assert np.isclose(clipped_surrogate_reference(r, a, eps), -_sb3_loss(r, a, eps), rtol=1e-12, atol=1e-12)
 
+    hints = (("not clipped", " (take the min of r A and clip(r) A: the clip only ever removes an incentive)"),
+             ("clipped at", " (clip the ratio to [1 - eps, 1 + eps] before multiplying by A)"))
+
     def judge(name, args, got):
-        want = clipped_surrogate_reference(*args)
-        if got is not None and np.ndim(got) == 0 and np.isclose(float(got), want, rtol=1e-9, atol=1e-12):
-            return None
-        hint = ""
-        if "not clipped" in name:
-            hint = " (take the min of r A and clip(r) A: the clip only ever removes an incentive)"
-        elif "clipped at" in name:
-            hint = " (clip the ratio to [1 - eps, 1 + eps] before multiplying by A)"
-        elif got is not None and np.ndim(got) != 0:
-            hint = " (return the mean over the samples, a single number)"
-        return f"returned {got!r}, expected {want!r}{hint}"
+        return _scalar_judgement(name, got, clipped_surrogate_reference(*args), hints,
+                                 not_a_number_hint=" (return the mean over the samples, a single number)")
 
     return _check_cases("clipped_surrogate", cases,
                         lambda r, a, eps: fn(np.array(r, dtype=float), np.array(a, dtype=float), eps), judge)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _check_cases
+from tactile_tutorial.exercises._check import _check_cases, _scalar_judgement
 from tactile_tutorial.grasp_env import CONTACT_THRESHOLD, PHASES, RewardWeights, TactileGraspEnv
 
 TERMS = ("contact", "hand_displacement", "finger_deviation", "object_position", "object_orientation", "lift",
@@ -144,21 +144,15 @@ def check_contact_term(fn, episode_forces=None, episode_contact=None, beta: floa
         for k, forces in enumerate(episode_forces):
             cases[f"step {k} of the logged episode"] = (forces, beta)
 
+    hints = (("each below", " (threshold each pad's total force, not single taxels)"),
+             ("exactly at", " (in contact means strictly above the threshold)"),
+             ("every taxel lit", " (T counts fingertips, not taxels)"),
+             ("their sum above", " (sum over each pad's taxels, not over all pads)"))
+
     def judge(name, args, got):
         want = contact_term_reference(*args)
         if episode_contact is not None and name.startswith("step "):
             want = float(episode_contact[int(name.split()[1])])
-        if got is not None and np.ndim(got) == 0 and np.isclose(float(got), want, rtol=1e-9, atol=1e-12):
-            return None
-        hint = ""
-        if "each below" in name:
-            hint = " (threshold each pad's total force, not single taxels)"
-        elif "exactly at" in name:
-            hint = " (in contact means strictly above the threshold)"
-        elif "every taxel lit" in name:
-            hint = " (T counts fingertips, not taxels)"
-        elif "their sum above" in name:
-            hint = " (sum over each pad's taxels, not over all pads)"
-        return f"returned {got!r}, expected {want!r}{hint}"
+        return _scalar_judgement(name, got, want, hints)
 
     return _check_cases("contact_term", cases, lambda forces, b: fn(np.array(forces), b), judge)
