@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from tactile_tutorial.grasp_env import TOUCH_ONLY, TactileGraspEnv
+from tactile_tutorial.training import vecnormalize_path
 
 PAPER_TABLE = {
     "touch": {"column": 0.95, "capsule": 0.96, "ellipsoid": 0.92, "sphere": 0.93},
@@ -59,7 +60,7 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv):
             f"{got} (touch={env.touch}); load it into TactileGraspEnv(touch={arm == 'touch'}) with the "
             "same pads and stride, or pick the other arm's checkpoint")
     # a run trained on normalised observations saved their statistics beside the checkpoint
-    stats = path.with_name("vecnormalize.pkl" if path.stem == "checkpoint" else f"{path.stem}_vecnormalize.pkl")
+    stats = vecnormalize_path(path)
     if stats.exists():
         import pickle
 

@@ -135,13 +135,20 @@ def atomic_write_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
+def vecnormalize_path(checkpoint: Path) -> Path:
+    """Where a checkpoint's VecNormalize statistics live: ``vecnormalize.pkl`` beside ``checkpoint.zip``,
+    ``NAME_vecnormalize.pkl`` beside ``NAME.zip`` (``checkpoint`` may be given with or without ``.zip``)."""
+    stem = Path(checkpoint).with_suffix("")
+    return stem.parent / ("vecnormalize.pkl" if stem.name == "checkpoint" else f"{stem.name}_vecnormalize.pkl")
+
+
 def _atomic_save(model, vecnorm, stem: Path) -> None:
-    """Write ``stem.zip`` and ``stem_vecnormalize.pkl`` (``vecnormalize.pkl`` for the checkpoint) atomically."""
+    """Write ``stem.zip`` and its ``vecnormalize_path`` atomically."""
     tmp_zip = stem.with_name(stem.name + ".tmp.zip")
     model.save(tmp_zip)
     os.replace(tmp_zip, stem.with_suffix(".zip"))
     if vecnorm is not None:
-        norm_path = stem.parent / ("vecnormalize.pkl" if stem.name == "checkpoint" else f"{stem.name}_vecnormalize.pkl")
+        norm_path = vecnormalize_path(stem)
         tmp_norm = norm_path.with_name(norm_path.name + ".tmp")
         vecnorm.save(str(tmp_norm))
         os.replace(tmp_norm, norm_path)
@@ -191,6 +198,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     state_path = out / "state.json"
     venv = DummyVecEnv([make_env(config, i) for i in range(config.n_envs)])
     resumed = state_path.exists() and (out / "checkpoint.zip").exists()
+    normalized = config.normalize_reward or config.normalize_observation  # a VecNormalize wraps the envs
     if resumed:
         state = json.loads(state_path.read_text())
         same = {**state["config"], "total_steps": None} == {**config.to_json(), "total_steps": None}
@@ -198,15 +206,15 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
             raise ValueError(f"{out} holds a run with another config; use a new folder or the same config "
                              "(only total_steps may change).\n"
                              f"saved: {state['config']}\nasked: {config.to_json()}")
-        if config.normalize_reward or config.normalize_observation:
-            venv = VecNormalize.load(str(out / "vecnormalize.pkl"), venv)
+        if normalized:
+            venv = VecNormalize.load(str(vecnormalize_path(out / "checkpoint")), venv)
         model = PPO.load(out / "checkpoint.zip", env=venv, device="cpu")
         _truncate_csv(out / "episodes.csv", state["steps"])
         _truncate_csv(out / "validation.csv", state["steps"])
     else:
         state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0,
                  "versions": versions()}
-        if config.normalize_reward or config.normalize_observation:
+        if normalized:
             venv = VecNormalize(venv, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
                                 gamma=config.gamma)
         lr = config.learning_rate
@@ -218,7 +226,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         )
     state["config"] = config.to_json()
     model.set_logger(configure(str(out), ["csv", "tensorboard"] + (["stdout"] if verbose else [])))
-    vecnorm = venv if config.normalize_reward or config.normalize_observation else None
+    vecnorm = venv if normalized else None
 
     class EpisodeLog(BaseCallback):
         """Sums every reward term per episode and writes one CSV row per finished episode."""
