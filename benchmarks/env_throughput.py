@@ -28,7 +28,7 @@ def time_env(env, episodes, record=None):
             record.append((base.model, base.data.qpos.copy(), base.data.qvel.copy(), []))
         done = False
         while not done:
-            action = rng.uniform(-1, 1, 10).astype(np.float32)
+            action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
             start = time.perf_counter()
             _, _, terminated, truncated, _ = env.step(action)
             elapsed += time.perf_counter() - start
@@ -40,7 +40,7 @@ def time_env(env, episodes, record=None):
 
 
 def time_bare(env, record):
-    readers, frame_skip = env.unwrapped._readers, env.unwrapped.frame_skip
+    readers, frame_skip = env.unwrapped.physics.readers, env.unwrapped.frame_skip
     steps, elapsed = 0, 0.0
     for model, qpos, qvel, controls in record:
         data = mujoco.MjData(model)

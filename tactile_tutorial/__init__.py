@@ -2,22 +2,23 @@
 
 Importing the package first sets ``MUJOCO_GL=egl`` (unless you set it) so that rendering works headless.
 
-Modules, in the order the notebooks meet them:
+Modules, in the order the notebooks meet them (``README.md`` lists them all, by layer):
 
-- ``config``: the fast-mode switch and ``budget(full=..., fast=...)``.
-- ``pads``: taxel pads built with ``mujoco.MjSpec``.
-- ``tactile``: sensor readings as tactile images; downsampling, transforms, noise.
-- ``constraints``: the paper's soft-constraint equation from MuJoCo's arrays.
-- ``contacts``: contact affinity, contact forces and friction.
-- ``rendering``: headless frames, taxels coloured by force, a rendering check.
-- ``objects``: the paper's matched-mass, matched-volume test objects.
-- ``hand``: the three-fingered tactile hand (after the Robotiq 3-Finger Gripper).
-- ``grasp_env``: the grasping task as a Gymnasium env, registered as ``tactile_tutorial/TactileGrasp-v0``.
-- ``baselines``: scripted floor (trust the estimate) and ceiling (oracle) policies.
-- ``information``: the information bound, what each arm's observation is worth before any RL.
-- ``training``: PPO (stable-baselines3) with checkpoints, resume, logs and the convergence criterion.
-- ``evaluation``: seeded evaluation, Wilson intervals, the arms' comparison, the paper's table.
-- ``plots``: the notebooks' figures; ``cli``: ``python -m tactile_tutorial train | evaluate | reproduce | results``.
+- ``config``: the fast-mode switch and ``budget(full=..., fast=...)``; ``checks``: argument checks.
+- ``pads``: taxel pads built with ``mujoco.MjSpec``; ``tactile``: sensor readings as tactile images.
+- ``constraints``, ``contacts``: the paper's soft-constraint equation; contact affinity, forces, friction.
+- ``rendering``, ``plots``: headless frames and taxels coloured by force; the notebooks' figures.
+- ``sensors``: fingertip sensor designs, registered by name, and the features a policy reads.
+- ``objects``, ``hand``: the paper's test objects; the tactile hand (fingers and sensor from ``HandConfig``).
+- The grasp task's parts: ``physics`` (named getters), ``schedule`` (phases), ``noise`` (pose noise),
+  ``observation`` (named slices), ``reward`` (raw terms x scales); ``grasp_env``, its Gymnasium face,
+  registered as ``tactile_tutorial/TactileGrasp-v0``.
+- ``recording``, ``rollout``: recorders (Gymnasium wrappers) and the one rollout; ``baselines``: scripted
+  floor and ceiling policies.
+- ``runs``: the run folder; ``statistics``; ``evaluation``: seeded evaluation, loading a trained policy;
+  ``information``: the information bound; ``learning_curves``: the paper's training phases and criterion.
+- ``training``: PPO (stable-baselines3); ``results``: model cards and the table; ``cli``:
+  ``python -m tactile_tutorial train | evaluate | reproduce | results``; ``extras``: optional dependencies.
 - ``exercises``: checkers for the notebooks' exercises, one module per notebook.
 """
 from tactile_tutorial import _gl  # noqa: F401  (must come before anything imports mujoco)

@@ -5,6 +5,12 @@
     python -m tactile_tutorial reproduce --seeds 0 1 2 --steps 250000 --out assets/checkpoints
     python -m tactile_tutorial results --out assets/checkpoints     (re-evaluate and re-tabulate only)
 
+``train`` has one flag per ``TrainConfig`` field (``--n-envs 4``, ``--net-arch 64 64``, ``--objects column
+sphere``, ``--normalize-observation`` / ``--no-normalize-observation``), each documented by the field's own
+docstring (``train --help``); ``--env-kwargs`` takes ``TactileGraspEnv`` arguments as JSON, a ``hand``
+(``HandConfig`` fields) and a ``reward`` (term scales by name) included. ``evaluate`` reads the arm and the
+env arguments from the run's ``state.json``.
+
 ``reproduce`` trains every arm and seed (two processes at a time: one per core), evaluates each best
 checkpoint on 100 seeded trials per object, writes a model card beside each checkpoint, and writes the
 comparison table (``results.json``, ``results.md``) into ``--out``.
@@ -12,19 +18,28 @@ comparison table (``results.json``, ``results.md``) into ``--out``.
 from __future__ import annotations
 
 import argparse
-import hashlib
+import ast
+import dataclasses
+import inspect
 import json
-import shlex
+import math
+import re
 import subprocess
 import sys
 import time
+import typing
 from pathlib import Path
 
-import numpy as np
-
+from tactile_tutorial import runs, training
+from tactile_tutorial.extras import MissingExtra, require
 from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.training import ARM_TUNING, arm_name, atomic_write_text, run_name
+from tactile_tutorial.results import SET_BY_FLAGS, baseline_rows, evaluate_run, write_results
+from tactile_tutorial.training import ARM_TUNING, TrainConfig
 
+PROG = "python -m tactile_tutorial"
+
+
+# ---------------------------------------------------------------------------------------------- value types
 
 def _on_off(value: str) -> bool:
     if value not in ("on", "off"):
@@ -32,73 +47,290 @@ def _on_off(value: str) -> bool:
     return value == "on"
 
 
-_SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
-"""TrainConfig fields the train command sets with its own flags, not through --train-kwargs."""
+def _int_at_least(low: int):
+    """An argparse type: an integer >= ``low`` (argparse names the flag in its error)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{text!r} is invalid: allowed: an integer >= {low}")
+        return value
+
+    return parse
 
 
-def cmd_train(args) -> None:
-    from tactile_tutorial.training import TrainConfig, train
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid float value: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: allowed: a finite number")
+    return value
 
-    env_kwargs = json.loads(args.env_kwargs) if args.env_kwargs else {}
-    train_kwargs = json.loads(args.train_kwargs) if args.train_kwargs else {}
-    allowed = [f for f in TrainConfig.__dataclass_fields__ if f not in _SET_BY_FLAGS]
+
+def _json_value(text: str):
+    """An argparse type: any JSON value (argparse prefixes the flag's name to the error)."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r} is not valid JSON ({exc})") from None
+
+
+def _json_object(text: str) -> dict:
+    """An argparse type: a JSON object (argparse prefixes the flag's name to the error)."""
+    value = _json_value(text)
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: allowed: a JSON object {{\"name\": value, ...}}")
+    return value
+
+
+# ------------------------------------------------------------------------ train flags from TrainConfig's fields
+
+def field_docstrings(cls) -> dict[str, str]:
+    """``{field: docstring}`` of a dataclass whose fields each have a string literal right below them, read
+    from its source with ``ast`` (whitespace collapsed); ``{}`` if the source cannot be read."""
+    try:
+        tree = ast.parse(inspect.getsource(inspect.getmodule(cls)))
+    except (OSError, TypeError, SyntaxError):
+        return {}
+    classes = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == cls.__name__]
+    classes = classes or [n for n in ast.walk(tree) if isinstance(n, ast.ClassDef) and n.name == cls.__name__]
+    if not classes:
+        return {}
+    body = classes[0].body
+    docs = {}
+    for statement, following in zip(body, body[1:]):
+        if (isinstance(statement, ast.AnnAssign) and isinstance(statement.target, ast.Name)
+                and isinstance(following, ast.Expr) and isinstance(following.value, ast.Constant)
+                and isinstance(following.value.value, str)):
+            docs[statement.target.id] = " ".join(inspect.cleandoc(following.value.value).split())
+    return docs
+
+
+@dataclasses.dataclass(frozen=True)
+class _Kind:
+    """What a field holds, read from its annotation (or its default): ``bool``, ``int``, ``float``, ``str``,
+    ``tuple`` of ``item`` (one of those), ``dict``, or ``json`` (anything else: given as JSON)."""
+
+    name: str
+    item: str | None = None
+
+    def describe(self) -> str:
+        if self.name == "tuple":
+            return "a list of " + {"bool": "true or false values", "int": "integers", "float": "finite numbers",
+                                   "str": "strings"}[self.item]
+        return {"bool": "true or false", "int": "an integer", "float": "a finite number", "str": "a string",
+                "dict": "a JSON object", "json": "a JSON value"}[self.name]
+
+
+_SCALARS = {bool: "bool", int: "int", float: "float", str: "str"}
+
+
+def _kind(annotation, default) -> _Kind:
+    if annotation in _SCALARS:
+        return _Kind(_SCALARS[annotation])
+    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
+    if origin is tuple and len(args) == 2 and args[1] is Ellipsis and args[0] in _SCALARS:
+        return _Kind("tuple", _SCALARS[args[0]])
+    if annotation is dict or origin is dict:
+        return _Kind("dict")
+    # an annotation this does not read (a string that did not resolve, a Union, ...): go by the default
+    if type(default) in _SCALARS:
+        return _Kind(_SCALARS[type(default)])
+    if isinstance(default, tuple) and default and len({type(v) for v in default}) == 1 \
+            and type(default[0]) in _SCALARS:
+        return _Kind("tuple", _SCALARS[type(default[0])])
+    if isinstance(default, dict):
+        return _Kind("dict")
+    return _Kind("json")
+
+
+def _default(f: dataclasses.Field):
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return None
+
+
+def _config_fields() -> dict[str, tuple[_Kind, object]]:
+    """``{field: (kind, default)}`` of every ``TrainConfig`` field, in declaration order."""
+    try:
+        hints = typing.get_type_hints(TrainConfig)
+    except Exception:  # an annotation that does not evaluate here: fall back to the defaults' types
+        hints = {}
+    out = {}
+    for f in dataclasses.fields(TrainConfig):
+        default = _default(f)
+        out[f.name] = (_kind(hints.get(f.name, f.type), default), default)
+    return out
+
+
+def flag(name: str) -> str:
+    """The train flag that sets a ``TrainConfig`` field: ``n_envs`` -> ``--n-envs``, ``total_steps`` -> ``--steps``."""
+    return "--steps" if name == "total_steps" else "--" + name.replace("_", "-")
+
+
+FIELD_FLAGS = {name: flag(name) for name in _config_fields() if name not in SET_BY_FLAGS}
+"""``{TrainConfig field: train flag}`` of the generated flags: every field but those with a dedicated flag."""
+
+_DEST = "field__"  # the generated flags' argparse destinations, apart from the dedicated flags'
+
+
+def _shown(value) -> str:
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    if isinstance(value, tuple):
+        return " ".join(str(v) for v in value)
+    if isinstance(value, dict):
+        return json.dumps(value)
+    return str(value)
+
+
+def _help(name: str, docs: dict, default=dataclasses.MISSING) -> str:
+    text = docs.get(name) or f"TrainConfig.{name}"
+    if default is not dataclasses.MISSING:
+        text += f" (default: {_shown(default)})"
+    return text.replace("%", "%%")  # argparse %-formats help strings
+
+
+_ARG_TYPES = {"int": int, "float": _finite_float, "str": str}
+
+
+def _add_field_flags(parser: argparse.ArgumentParser) -> None:
+    """One flag per ``TrainConfig`` field not in ``SET_BY_FLAGS``, typed by the field, helped by its docstring.
+
+    Their default is ``SUPPRESS``: only the flags given reach ``TrainConfig``, which keeps its own defaults.
+    """
+    docs = field_docstrings(TrainConfig)
+    group = parser.add_argument_group("TrainConfig fields (each flag's default is the field's)")
+    for name, (kind, default) in _config_fields().items():
+        if name not in FIELD_FLAGS:
+            continue
+        common = dict(dest=_DEST + name, default=argparse.SUPPRESS, help=_help(name, docs, default))
+        if kind.name == "bool":
+            group.add_argument(FIELD_FLAGS[name], action=argparse.BooleanOptionalAction, **common)
+        elif kind.name == "tuple":
+            group.add_argument(FIELD_FLAGS[name], nargs="+", type=_ARG_TYPES.get(kind.item, str),
+                               metavar={"int": "N", "float": "X"}.get(kind.item, "NAME"), **common)
+        elif kind.name in ("dict", "json"):
+            group.add_argument(FIELD_FLAGS[name], type=_json_object if kind.name == "dict" else _json_value,
+                               metavar="JSON", **common)
+        else:
+            group.add_argument(FIELD_FLAGS[name], type=_ARG_TYPES[kind.name], metavar=name.upper(), **common)
+
+
+def _from_json(name: str, kind: _Kind, value):
+    """A ``--train-kwargs`` value as the field's type (a list as a tuple, an int as a float); ``None`` if it is
+    not one."""
+    def scalar(k: str, v):
+        if k == "bool":
+            return v if isinstance(v, bool) else None
+        if k == "int":
+            return v if isinstance(v, int) and not isinstance(v, bool) else None
+        if k == "float":
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            return float(v) if ok else None
+        return v if isinstance(v, str) else None
+
+    if kind.name == "tuple":
+        if not isinstance(value, (list, tuple)):
+            return None
+        items = [scalar(kind.item, v) for v in value]
+        return None if any(v is None for v in items) else tuple(items)
+    if kind.name == "dict":
+        return value if isinstance(value, dict) else None
+    if kind.name == "json":
+        return value
+    return scalar(kind.name, value)
+
+
+def _fail(message: str) -> typing.NoReturn:
+    raise SystemExit(f"error: {message}")
+
+
+def config_from_args(args) -> TrainConfig:
+    """The ``TrainConfig`` the train command's arguments ask for; ``SystemExit`` naming the flag otherwise."""
+    fields = _config_fields()
+    source: dict[str, str] = {}  # field -> the flag that set it, for the errors
+    values: dict = {}
+    train_kwargs = args.train_kwargs or {}
+    allowed = list(FIELD_FLAGS)
     unknown = sorted(set(train_kwargs) - set(allowed))
     if unknown:
-        raise SystemExit(f"--train-kwargs {args.train_kwargs!r} is invalid: unknown fields {unknown}; allowed: "
-                         f"{allowed} (touch, seed, steps and env arguments have their own flags)")
-    config = TrainConfig(touch=args.touch, seed=args.seed, total_steps=args.steps, env_kwargs=env_kwargs,
-                         **{k: tuple(v) if isinstance(v, list) else v for k, v in train_kwargs.items()})
-    train(config, args.out, progress_bar=not args.no_progress)
+        _fail(f"--train-kwargs {json.dumps(train_kwargs)!r} is invalid: unknown fields {unknown}; allowed: "
+              f"{allowed} (touch, seed, steps and env arguments have their own flags)")
+    for name, value in train_kwargs.items():
+        kind = fields[name][0]
+        converted = _from_json(name, kind, value)
+        if converted is None:
+            _fail(f"--train-kwargs: {name}={value!r} is invalid: allowed: {kind.describe()} (like {FIELD_FLAGS[name]})")
+        values[name], source[name] = converted, "--train-kwargs"
+    for name, option in FIELD_FLAGS.items():
+        if hasattr(args, _DEST + name):
+            value = getattr(args, _DEST + name)
+            value = tuple(value) if isinstance(value, list) else value
+            if name in values and values[name] != value:
+                _fail(f"{option} and --train-kwargs both set {name} ({_shown(value)!r} and {_shown(values[name])!r}): "
+                      "give it once")
+            values[name], source[name] = value, option
+    source.update(touch="--touch", seed="--seed", total_steps="--steps", env_kwargs="--env-kwargs")
+    env_kwargs = args.env_kwargs or {}
+    _check_env_kwargs(env_kwargs)
+    try:
+        config = TrainConfig(touch=args.touch, seed=args.seed, total_steps=args.steps, env_kwargs=env_kwargs,
+                             **values)
+    except ValueError as exc:
+        named = re.match(r"TrainConfig\.(\w+)", str(exc))
+        option = source.get(named.group(1), "") if named else ""
+        _fail(f"{option + ': ' if option else ''}{exc}")
+    _check_env(config)
+    return config
+
+
+_ENV_SET_BY_FLAGS = {"object": "--objects", "touch": "--touch"}
+
+
+def _check_env_kwargs(env_kwargs: dict) -> None:
+    from tactile_tutorial.grasp_env import TactileGraspEnv
+
+    for key, option in _ENV_SET_BY_FLAGS.items():
+        if key in env_kwargs:
+            _fail(f"--env-kwargs: {key!r} is set by {option}, not through the env arguments")
+    parameters = inspect.signature(TactileGraspEnv.__init__).parameters
+    if not any(p.kind is p.VAR_KEYWORD for p in parameters.values()):
+        allowed = [p for p in parameters if p != "self" and p not in _ENV_SET_BY_FLAGS]
+        unknown = sorted(set(env_kwargs) - set(allowed))
+        if unknown:
+            _fail(f"--env-kwargs: unknown TactileGraspEnv arguments {unknown}; allowed: {allowed}")
+
+
+def _check_env(config: TrainConfig) -> None:
+    """Build the run's env once, so that a bad env argument fails now, named, not in the first rollout."""
+    from tactile_tutorial.grasp_env import TactileGraspEnv
+
+    try:
+        env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
+    except (ValueError, TypeError) as exc:
+        _fail(f"--env-kwargs {json.dumps(config.env_kwargs)!r} is invalid: {exc}")
+    env.close()
+
+
+# -------------------------------------------------------------------------------------------------- commands
+
+def cmd_train(args) -> None:
+    config = config_from_args(args)
+    training.train(config, args.out, progress_bar=not args.no_progress)
     print(f"trained {args.out}")
 
 
-
-def train_command(config: dict, out) -> str:
-    """The ``train`` command line that reproduces a run from its saved config (for its model card)."""
-    from tactile_tutorial.training import TrainConfig
-
-    defaults = TrainConfig().to_json()
-    changed = {k: v for k, v in config.items() if k not in _SET_BY_FLAGS and v != defaults.get(k)}
-    command = (f"python -m tactile_tutorial train --touch {'on' if config['touch'] else 'off'} "
-               f"--seed {config['seed']} --steps {config['total_steps']} --out {out}")
-    if config.get("env_kwargs"):
-        command += f" --env-kwargs {shlex.quote(json.dumps(config['env_kwargs']))}"
-    if changed:
-        command += f" --train-kwargs {shlex.quote(json.dumps(changed))}"
-    return command
-
-
-def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES) -> dict:
-    """Evaluate a run's best checkpoint on seeds 0..trials-1 per object; write its model card; return it."""
-    from tactile_tutorial.evaluation import evaluate, load_policy, success_table
-    from tactile_tutorial.grasp_env import TactileGraspEnv
-
-    state = json.loads((run_dir / "state.json").read_text())
-    config = state["config"]
-    env = TactileGraspEnv(object=list(objects), touch=config["touch"], **config["env_kwargs"])
-    checkpoint = run_dir / "best.zip"
-    model = load_policy(checkpoint, env)
-    started = time.time()
-    outcomes = evaluate(model, env, objects, n_trials=trials)
-    table = success_table({"run": outcomes})["run"]
-    card = {
-        "command": train_command(config, run_dir),
-        "arm": arm_name(config["touch"]),
-        "seed": config["seed"],
-        "steps": state["steps"],
-        "best_step": state.get("best_step"),
-        "best_validation_success": state.get("best_validation"),
-        "wall_time_s": round(state["wall_time"], 1),
-        "versions": state["versions"],
-        "config": config,
-        "checkpoint": checkpoint.name,
-        "sha256": hashlib.sha256(checkpoint.read_bytes()).hexdigest(),
-        "evaluation": {"trials_per_object": trials, "seeds": f"0..{trials - 1}", "deterministic": True,
-                       "success": table, "outcomes": {k: [int(x) for x in v] for k, v in outcomes.items()},
-                       "wall_time_s": round(time.time() - started, 1)},
-    }
-    atomic_write_text(run_dir / "model_card.json", json.dumps(card, indent=1))
-    return card
+def _one_thread() -> None:
+    """Policy inference is tiny: more torch threads only contend with the other core."""
+    require("torch", purpose="evaluating PPO").set_num_threads(1)
 
 
 def cmd_evaluate(args) -> None:
@@ -106,188 +338,176 @@ def cmd_evaluate(args) -> None:
     from tactile_tutorial.grasp_env import TactileGraspEnv
 
     checkpoint = Path(args.checkpoint)
-    state = checkpoint.parent / "state.json"
-    config = json.loads(state.read_text())["config"] if state.exists() else {"touch": True, "env_kwargs": {}}
-    touch = config["touch"] if args.touch is None else args.touch
-    # the run's own env arguments (an ablation's phases or weights), so the checkpoint meets its own task
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=touch, **config.get("env_kwargs", {}))
-    import torch
-
-    torch.set_num_threads(1)
+    if checkpoint.is_dir():  # a run folder: its best checkpoint
+        checkpoint = checkpoint / runs.BEST
+    if not checkpoint.exists():
+        raise FileNotFoundError(f"checkpoint {str(checkpoint)!r} does not exist")
+    try:
+        state = runs.read_state(checkpoint.parent)
+    except FileNotFoundError as exc:
+        raise FileNotFoundError(f"{exc}. evaluate reads the run's arm and env arguments from its {runs.STATE}: "
+                                "give a checkpoint inside the folder `train` wrote (e.g. runs/touch_seed0/"
+                                f"{runs.BEST})") from None
+    config = state["config"]
+    if args.touch is not None and args.touch != config["touch"]:
+        _fail(f"--touch {'on' if args.touch else 'off'} disagrees with {checkpoint.parent / runs.STATE}, whose run "
+              f"was trained with touch {'on' if config['touch'] else 'off'}")
+    # the run's own env arguments (an ablation's phases, pads or rewards), so the checkpoint meets its own task
+    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **config.get("env_kwargs", {}))
     model = load_policy(checkpoint, env)
+    _one_thread()
     table = success_table({"run": evaluate(model, env, OBJECT_NAMES, n_trials=args.trials)})["run"]
     for name, row in table.items():
         print(f"{name:10s} {row['rate']:6.1%}  [{row['low']:.1%}, {row['high']:.1%}]  n={row['n']}")
 
 
 def cmd_reproduce(args) -> None:
+    duplicates = sorted({s for s in args.seeds if args.seeds.count(s) > 1})
+    if duplicates:
+        _fail(f"--seeds {' '.join(map(str, args.seeds))} is invalid: seeds {duplicates} repeat (each seed trains "
+              "one run folder per arm)")
+    for touch in (True, False):  # a bad --steps fails here, not in every training process
+        try:
+            TrainConfig(touch=touch, seed=args.seeds[0], total_steps=args.steps, **ARM_TUNING[touch])
+        except ValueError as exc:
+            _fail(f"--steps: {exc}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     jobs = [(touch, seed) for seed in args.seeds for touch in (True, False)]
     started = time.time()
-    running: list[subprocess.Popen] = []
+    running: list[tuple[tuple, subprocess.Popen, object]] = []
+    codes: dict[tuple, int] = {}
+
+    def reap() -> None:
+        for job, process, log in list(running):
+            if process.poll() is not None:
+                codes[job] = process.returncode
+                log.close()
+                running.remove((job, process, log))
+
     for touch, seed in jobs:
-        run_dir = out / run_name(touch, seed)
+        run_dir = out / runs.run_name(touch, seed)
         cmd = [sys.executable, "-m", "tactile_tutorial", "train", "--touch", "on" if touch else "off",
                "--seed", str(seed), "--steps", str(args.steps), "--out", str(run_dir), "--no-progress"]
         if ARM_TUNING[touch]:
             cmd += ["--train-kwargs", json.dumps(ARM_TUNING[touch])]
         while len(running) >= args.jobs:
-            running = [p for p in running if p.poll() is None]
-            time.sleep(2)
+            time.sleep(1)
+            reap()
         print("started:", " ".join(cmd[1:]), flush=True)
-        log = open(run_dir.parent / f"{run_dir.name}.log", "w")
-        running.append(subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
-    for p in running:
-        p.wait()
-    failed = [j for j in jobs if not (out / run_name(*j) / "best.zip").exists()]
+        log = open(out / f"{run_dir.name}.log", "w")
+        running.append(((touch, seed), subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), log))
+    for _, process, _ in running:
+        process.wait()
+    reap()
+    failed = [runs.run_name(*job) for job in jobs
+              if codes.get(job) != 0 or not (out / runs.run_name(*job) / runs.BEST).exists()]
     if failed:
-        raise SystemExit(f"training failed for {failed}; see the .log files in {out}")
+        _fail(f"training failed for {failed}; see their .log files in {out}")
     args.train_time = time.time() - started
     cmd_results(args)
 
 
-def _one_thread() -> None:
-    import torch
-
-    torch.set_num_threads(1)
-
-
 def cmd_results(args) -> None:
     """Evaluate every run in ``--out`` plus the scripted baselines and information bounds; write the table."""
-    import torch
-
-    torch.set_num_threads(1)  # policy inference is tiny; more threads only contend with the other core
+    _one_thread()
     out = Path(args.out)
-    runs = sorted(p for p in out.glob("*_seed*") if (p / "best.zip").exists())
-    if not runs:
-        raise SystemExit(f"no trained runs (folders *_seed* with best.zip) in {out}")
+    found = sorted(p for p in out.glob("*_seed*") if (p / runs.BEST).exists())
+    if not found:
+        _fail(f"no trained runs (folders *_seed* with {runs.BEST}) in {out}")
     started = time.time()
-    jobs = max(1, getattr(args, "jobs", 1))
-    if jobs == 1:
-        cards = [evaluate_run(run, args.trials) for run in runs]
+    if args.jobs == 1:
+        cards = [evaluate_run(run, args.trials) for run in found]
     else:  # one run per process, one process per core: the episodes are independent and seeded
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"),
+        with ProcessPoolExecutor(min(args.jobs, len(found)), mp_context=multiprocessing.get_context("spawn"),
                                  initializer=_one_thread) as pool:
-            cards = list(pool.map(evaluate_run, runs, [args.trials] * len(runs)))
+            cards = list(pool.map(evaluate_run, found, [args.trials] * len(found)))
     eval_time = time.time() - started
-    baselines = baseline_rows(args.trials, n_fit=getattr(args, "bound_fit", 600))
+    baselines = baseline_rows(args.trials, n_fit=args.bound_fit)
     write_results(out, cards, baselines, train_time=getattr(args, "train_time", None),
                   eval_time=eval_time, total_time=time.time() - started)
 
 
-def baseline_rows(trials: int, n_fit: int = 600) -> dict[str, dict[str, float]]:
-    """Scripted floor and ceiling, and each arm's information bound, on the evaluation seeds."""
-    from tactile_tutorial.baselines import oracle_policy, planned_pose_policy, success_rate
-    from tactile_tutorial.grasp_env import TactileGraspEnv
-    from tactile_tutorial.information import information_bound
+# ---------------------------------------------------------------------------------------------------- parser
 
-    env = TactileGraspEnv(object=list(OBJECT_NAMES))
-    rows = {"trust the estimate (scripted floor)": success_rate(env, planned_pose_policy, OBJECT_NAMES, trials),
-            "oracle (scripted ceiling)": success_rate(env, oracle_policy, OBJECT_NAMES, trials)}
-    for touch in (True, False):
-        bound = information_bound(touch, n_fit=n_fit, n_eval=trials, object=list(OBJECT_NAMES))
-        rows[f"information bound, {'touch' if touch else 'no touch'}"] = bound["success"]
-    return rows
+def _results_options() -> argparse.ArgumentParser:
+    """The options of the results step, shared by ``results`` and ``reproduce`` (which ends with it)."""
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--trials", type=_int_at_least(1), default=100,
+                   help="evaluation trials per object, on seeds 0..trials-1 (default: 100)")
+    p.add_argument("--bound-fit", type=_int_at_least(1), default=600,
+                   help="episodes to fit each information bound on (default: 600)")
+    p.add_argument("--jobs", type=_int_at_least(1), default=2,
+                   help="processes at once, one per core: training runs (reproduce), then evaluations (default: 2)")
+    p.add_argument("--out", default="assets/checkpoints",
+                   help="folder of the runs <arm>_seed<k> and of results.json, results.md "
+                        "(default: assets/checkpoints)")
+    return p
 
 
-def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eval_time, total_time) -> dict:
-    """The comparison table across seeds, beside the paper's and the baselines, as JSON and Markdown."""
-    from tactile_tutorial.evaluation import PAPER_TABLE, compare_arms, wilson_interval
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    fields = _config_fields()
+    docs = field_docstrings(TrainConfig)
 
-    results = {"arms": {}, "paper": PAPER_TABLE, "baselines": baselines,
-               "train_time_s": None if train_time is None else round(train_time),
-               "eval_time_s": round(eval_time), "total_time_s": round(total_time),
-               "trials_per_object": cards[0]["evaluation"]["trials_per_object"],
-               "seeds": sorted({c["seed"] for c in cards})}
-    for arm in ("touch", "no_touch"):
-        arm_cards = [c for c in cards if c["arm"] == arm]
-        per_object = {}
-        for name in OBJECT_NAMES:
-            rates = [c["evaluation"]["success"][name]["rate"] for c in arm_cards]
-            k = sum(sum(c["evaluation"]["outcomes"][name]) for c in arm_cards)
-            n = sum(len(c["evaluation"]["outcomes"][name]) for c in arm_cards)
-            per_object[name] = {"mean": float(np.mean(rates)), "sd": float(np.std(rates)), "per_seed": rates,
-                                "pooled_ci": wilson_interval(k, n), "k": k, "n": n}
-        results["arms"][arm] = per_object
-        results.setdefault("runs", {})[arm] = {
-            "wall_time_s": [c["wall_time_s"] for c in arm_cards], "best_step": [c["best_step"] for c in arm_cards],
-            "steps": [c["steps"] for c in arm_cards], "command": [c["command"] for c in arm_cards]}
-    t, nt = results["arms"]["touch"], results["arms"]["no_touch"]
-    k_t, n_t = sum(v["k"] for v in t.values()), sum(v["n"] for v in t.values())
-    k_n, n_n = sum(v["k"] for v in nt.values()), sum(v["n"] for v in nt.values())
-    results["touch_vs_no_touch"] = compare_arms(k_t, n_t, k_n, n_n)
-    atomic_write_text(out / "results.json", json.dumps(results, indent=1))
-    header = "| | " + " | ".join(OBJECT_NAMES) + " |"
-    lines = [f"Success over {results['trials_per_object']} seeded trials per object (seeds 0..."
-             f"{results['trials_per_object'] - 1}); PPO rows: mean ± sd over training seeds {results['seeds']}, "
-             "best checkpoint by validation seeds.", "", header, "|---" * (len(OBJECT_NAMES) + 1) + "|"]
+    p = sub.add_parser("train", help="train one arm", description="Train one arm into a run folder (resumed if it "
+                       "holds a checkpoint). Every TrainConfig field has its flag.")
+    p.add_argument("--touch", type=_on_off, required=True, metavar="{on,off}", help="on | off: " + _help("touch", docs))
+    p.add_argument("--seed", type=_int_at_least(0), default=fields["seed"][1], help=_help("seed", docs, fields["seed"][1]))
+    p.add_argument("--steps", type=_int_at_least(1), default=fields["total_steps"][1],
+                   help=_help("total_steps", docs, fields["total_steps"][1]))
+    p.add_argument("--out", required=True, help="run folder (resumed if it holds a checkpoint)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--env-kwargs", type=_json_object, default=None, metavar="JSON",
+                   help=_help("env_kwargs", docs) + ' As JSON, e.g. \'{"hand_phases": ["probe", "release", '
+                   '"recenter", "grasp", "lift"]}\', a pad \'{"hand": {"sensor": {"design": "taxel_pad", "rows": 3, '
+                   '"cols": 5, "pitch": 0.0045}}}\' or reward scales \'{"reward": {"hand_displacement": -5.0}}\'.')
+    p.add_argument("--train-kwargs", type=_json_object, default=None, metavar="JSON",
+                   help='TrainConfig fields as JSON, as the field flags below set them (for scripts), e.g. '
+                   '\'{"ent_coef": 0.01, "learning_rate": 1e-4}\'')
+    _add_field_flags(p)
+    p.set_defaults(func=cmd_train)
 
-    def pct(value):
-        return "" if value is None else f"{value:.0%}"
+    p = sub.add_parser("evaluate", help="evaluate a checkpoint on seeded trials per object")
+    p.add_argument("checkpoint", help=f"a checkpoint in a run folder (its {runs.STATE} gives the arm and the env "
+                   f"arguments), or the run folder itself ({runs.BEST})")
+    p.add_argument("--trials", type=_int_at_least(1), default=100,
+                   help="trials per object, on seeds 0..trials-1 (default: 100)")
+    p.add_argument("--touch", type=_on_off, default=None, metavar="{on,off}",
+                   help=f"on | off: checked against the run's {runs.STATE} (the arm is read from it)")
+    p.set_defaults(func=cmd_evaluate)
 
-    for arm, label in (("touch", "PPO with touch (ours)"), ("no_touch", "PPO without touch (ours)")):
-        row = results["arms"][arm]
-        lines.append(f"| {label} | " + " | ".join(f"{row[n]['mean']:.1%} ± {row[n]['sd']:.1%}" for n in OBJECT_NAMES) + " |")
-    for arm, label in (("touch", "with touch (paper)"), ("no_touch", "without touch (paper)")):
-        lines.append(f"| {label} | " + " | ".join(pct(PAPER_TABLE[arm].get(n)) for n in OBJECT_NAMES) + " |")
-    for label, row in baselines.items():
-        lines.append(f"| {label} | " + " | ".join(pct(row[n]) for n in OBJECT_NAMES) + " |")
-    c = results["touch_vs_no_touch"]
-    lines.append(f"\nPooled over objects and seeds: touch {k_t}/{n_t}, no touch {k_n}/{n_n}; one-sided Fisher "
-                 f"p = {c['p_fisher']:.2g}, two-proportion z = {c['z']:.2f}, p = {c['p_two_proportion']:.2g}.")
-    for arm, label in (("touch", "with touch"), ("no_touch", "without touch")):
-        runs = results["runs"][arm]
-        lines.append(f"Runs {label}: {min(runs['wall_time_s']):.0f}–{max(runs['wall_time_s']):.0f} s of training "
-                     f"each (two at a time), best checkpoint at {', '.join(f'{b // 1000}k' if b else 'the last' for b in runs['best_step'])} "
-                     f"of {max(runs['steps']) // 1000}k steps.")
-    timing = f"Evaluation took {results['eval_time_s']} s"
-    if results["train_time_s"] is not None:
-        timing = f"Training took {results['train_time_s']} s (two runs at a time); " + timing.lower()
-    lines.append(timing + ".")
-    atomic_write_text(out / "results.md", "\n".join(lines) + "\n")
-    print("\n".join(lines))
-    return results
+    results_options = _results_options()
+    p = sub.add_parser("reproduce", parents=[results_options],
+                       help="train all arms and seeds, evaluate, write the table")
+    p.add_argument("--seeds", type=_int_at_least(0), nargs="+", default=[0, 1, 2],
+                   help="training seeds, each trains both arms (default: 0 1 2)")
+    p.add_argument("--steps", type=_int_at_least(1), default=fields["total_steps"][1],
+                   help=f"environment steps per run (default: {fields['total_steps'][1]})")
+    p.set_defaults(func=cmd_reproduce)
+    p = sub.add_parser("results", parents=[results_options],
+                       help="evaluate every run in a folder, with baselines; write the table")
+    p.set_defaults(func=cmd_results)
+    parser.commands = sub.choices  # {command: its parser}, for command_parsers
+    return parser
+
+
+def command_parsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    """``{command: its parser}`` of a ``build_parser()`` parser."""
+    return dict(parser.commands)
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m tactile_tutorial", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("train", help="train one arm")
-    p.add_argument("--touch", type=_on_off, required=True, help="on | off")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--steps", type=int, default=250_000)
-    p.add_argument("--out", required=True, help="run folder (resumed if it holds a checkpoint)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--env-kwargs", default="", help='TactileGraspEnv arguments as JSON, for ablations, e.g. '
-                   '\'{"hand_phases": ["probe", "release", "recenter", "grasp", "lift"]}\'')
-    p.add_argument("--train-kwargs", default="", help='TrainConfig fields as JSON, for tuning, e.g. '
-                   '\'{"ent_coef": 0.01, "learning_rate": 1e-4}\'')
-    p.set_defaults(func=cmd_train)
-    p = sub.add_parser("evaluate", help="evaluate a checkpoint on seeded trials per object")
-    p.add_argument("checkpoint")
-    p.add_argument("--trials", type=int, default=100)
-    p.add_argument("--touch", type=_on_off, default=None, help="on | off (default: from the run's state.json)")
-    p.set_defaults(func=cmd_evaluate)
-    p = sub.add_parser("reproduce", help="train all arms and seeds, evaluate, write the table")
-    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    p.add_argument("--steps", type=int, default=250_000)
-    p.add_argument("--trials", type=int, default=100)
-    p.add_argument("--jobs", type=int, default=2, help="training processes at once (one per core)")
-    p.add_argument("--out", default="assets/checkpoints")
-    p.set_defaults(func=cmd_reproduce)
-    p = sub.add_parser("results", help="evaluate every run in a folder, with baselines; write the table")
-    p.add_argument("--trials", type=int, default=100)
-    p.add_argument("--bound-fit", type=int, default=600, help="episodes to fit each information bound on")
-    p.add_argument("--out", default="assets/checkpoints")
-    p.add_argument("--jobs", type=int, default=2, help="evaluation processes at once (one per core)")
-    p.set_defaults(func=cmd_results)
-    args = parser.parse_args(argv)
-    args.func(args)
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except (ValueError, FileNotFoundError, MissingExtra) as exc:  # bad input the library named: no traceback
+        raise SystemExit(f"error: {exc}") from None
 
 
 if __name__ == "__main__":

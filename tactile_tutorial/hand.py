@@ -3,14 +3,16 @@
 Layout (hand frame: z up, fingers pointing down towards the table):
 
 - the **thumb** (Robotiq's "finger A") on the +y side of the palm, facing -y;
-- two **fingers** ("B" and "C") side by side on the -y side, at x = +/- ``finger_spread``, facing +y.
+- two **fingers** ("B" and "C") side by side on the -y side, at x = +/- 1.25 cm (``ROBOTIQ_FINGERS``), facing +y.
 
 So the grasp *closes along y*, and the two opposing fingertips' pads lie *along x*. Each finger has a
 proximal and a distal hinge about the x axis, like the Robotiq's first two phalanges (its third, the
 fingertip's own hinge, is fused here to keep the model small), driven by joint-position actuators. The thumb
 works against two fingers, so its actuator gain is twice theirs: equal gains shove the object towards the
-lone thumb's opposite side (``docs/notes.md``). A ``TaxelPadConfig`` pad sits on the inner face of every
-distal link.
+lone thumb's opposite side (``docs/notes.md``). The fingertip's sensor (``HandConfig.sensor``, a design from
+``tactile_tutorial.sensors``: the slide-joint taxel pad by default) sits on the inner face of every distal link.
+The fingers themselves are ``HandConfig.fingers``: how many there are, where and which way they face, so a
+fourth finger is one more ``FingerConfig``.
 
 The wrist is a Cartesian stage: slide joints x, y, z and a yaw hinge, position-controlled, with gravity
 compensation, so "hand pose increments" are increments of these four targets.
@@ -24,22 +26,56 @@ Contact bits: taxels and the object share bit 1, the fingers' links use bit 2 an
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
-from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels
+from tactile_tutorial.checks import check_number
+from tactile_tutorial.pads import configure_for_taxels
+from tactile_tutorial.sensors import TaxelPad, sensor_from_dict
 
-FINGERS = ("thumb", "finger_b", "finger_c")
 WRIST_JOINTS = ("hand_x", "hand_y", "hand_z", "hand_yaw")
 TAXEL_BIT, LINK_BIT = 1, 2
 
 
 def finger_joints(finger: str) -> tuple[str, str]:
+    """The two hinge joints of a finger (proximal, distal); their actuators carry the same names."""
     return (f"{finger}_proximal", f"{finger}_distal")
 
 
+def pad_name(finger: str) -> str:
+    """The name of a finger's fingertip sensor (its pad body and the prefix of its sensors)."""
+    return f"{finger}_pad"
+
+
+@dataclass(frozen=True)
+class FingerConfig:
+    """One finger: where it hangs from the palm and which way it closes."""
+
+    name: str
+    x: float
+    """x offset of its base from the palm centre (m)."""
+    side: int
+    """+1: on the palm's +y side, closing towards -y (the thumb); -1: on the -y side, closing towards +y."""
+    gain_scale: float = 1.0
+    """its actuators' gain, damping and armature relative to ``finger_kp`` (the thumb works against two
+    fingers, so it has twice theirs)."""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name.isidentifier():
+            raise ValueError(f"FingerConfig.name={self.name!r} is invalid: allowed: an identifier")
+        if self.side not in (-1, 1):
+            raise ValueError(f"FingerConfig.side={self.side!r} is invalid: allowed: +1 or -1")
+        check_number("FingerConfig.x", self.x)
+        check_number("FingerConfig.gain_scale", self.gain_scale, low=0, low_open=True)
+
+
+ROBOTIQ_FINGERS = (FingerConfig("thumb", 0.0, +1, gain_scale=2.0), FingerConfig("finger_b", +0.0125, -1),
+                   FingerConfig("finger_c", -0.0125, -1))
+"""Robotiq's basic mode: finger A (the thumb) opposes fingers B and C, 2.5 cm apart."""
+FINGERS = tuple(f.name for f in ROBOTIQ_FINGERS)
 FINGER_JOINTS = tuple(j for f in FINGERS for j in finger_joints(f))
 
 
@@ -47,13 +83,13 @@ FINGER_JOINTS = tuple(j for f in FINGERS for j in finger_joints(f))
 class HandConfig:
     """Geometry and control gains of the hand (SI units)."""
 
-    pad: TaxelPadConfig = field(default_factory=lambda: TaxelPadConfig(rows=3, cols=5, pitch=0.0045))
-    """the fingertip pads: 3 rows (along the finger) x 5 columns (across it, along x: the axis whose pose
-    error touch sees directly and the joints only faintly), 4.5 mm apart, so a contact up to ~1 cm off the pad centre is located."""
+    sensor: object = field(default_factory=TaxelPad)
+    """the fingertip sensor design (``tactile_tutorial.sensors``; a dict is decoded by
+    ``sensor_from_dict``): by default a 3x5 slide-joint taxel pad."""
+    fingers: tuple[FingerConfig, ...] = ROBOTIQ_FINGERS
+    """the fingers, in the order of the actions, observations and pads."""
     palm_half: tuple[float, float, float] = (0.045, 0.05, 0.01)
     """palm half-sizes."""
-    finger_spread: float = 0.0125
-    """x offset of fingers B and C from the palm centre (m)."""
     finger_base_y: float = 0.042
     """|y| of the proximal hinges (m)."""
     proximal_length: float = 0.05
@@ -67,20 +103,63 @@ class HandConfig:
     wrist_yaw_kp: float = 20.0
 
     def __post_init__(self):
-        if self.finger_kp <= 0 or self.wrist_kp <= 0 or self.wrist_yaw_kp <= 0:
-            raise ValueError(f"HandConfig gains must be > 0: finger_kp={self.finger_kp}, "
-                             f"wrist_kp={self.wrist_kp}, wrist_yaw_kp={self.wrist_yaw_kp}")
+        object.__setattr__(self, "sensor", sensor_from_dict(self.sensor))
+        if not hasattr(self.sensor, "build") or not hasattr(self.sensor, "reader"):
+            raise ValueError(f"HandConfig.sensor={self.sensor!r} is invalid: allowed: a sensor design "
+                             "(tactile_tutorial.sensors) or a dict for sensor_from_dict")
+        fingers = tuple(FingerConfig(**f) if isinstance(f, dict) else f for f in self.fingers)
+        names = [getattr(f, "name", None) for f in fingers]
+        if not fingers or not all(isinstance(f, FingerConfig) for f in fingers) or len(set(names)) != len(names):
+            raise ValueError(f"HandConfig.fingers={self.fingers!r} is invalid: allowed: one or more FingerConfig "
+                             "with distinct names")
+        object.__setattr__(self, "fingers", fingers)
+        for name in ("finger_kp", "wrist_kp", "wrist_yaw_kp", "finger_base_y", "proximal_length",
+                     "distal_length", "link_half_width"):
+            check_number(f"HandConfig.{name}", getattr(self, name), low=0, low_open=True)
+        half = np.asarray(self.palm_half, dtype=float) if np.ndim(self.palm_half) == 1 else None
+        if half is None or half.shape != (3,) or not np.isfinite(half).all() or (half <= 0).any():
+            raise ValueError(f"HandConfig.palm_half={self.palm_half!r} is invalid: allowed: three numbers > 0 (m)")
+        lo, hi = (self.joint_range + (None, None))[:2] if isinstance(self.joint_range, tuple) else (None, None)
+        if not all(isinstance(v, (int, float)) and np.isfinite(v) for v in (lo, hi)) or not lo < hi:
+            raise ValueError(f"HandConfig.joint_range={self.joint_range!r} is invalid: allowed: (low, high) in rad, "
+                             "low < high")
+
+    @property
+    def finger_names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.fingers)
+
+    @property
+    def finger_joints(self) -> tuple[str, ...]:
+        """Every finger joint, two per finger in finger order (the order of actions and observations)."""
+        return tuple(j for f in self.fingers for j in finger_joints(f.name))
+
+    @property
+    def pad_names(self) -> tuple[str, ...]:
+        return tuple(pad_name(f.name) for f in self.fingers)
+
+    @classmethod
+    def from_dict(cls, value) -> "HandConfig":
+        """A config from JSON (the CLI's ``--env-kwargs``): fields by name, ``sensor`` as for
+        ``sensor_from_dict``, ``fingers`` as a list of FingerConfig fields."""
+        if isinstance(value, cls):
+            return value
+        allowed = [f.name for f in dataclasses.fields(cls)]
+        unknown = sorted(set(value) - set(allowed)) if isinstance(value, dict) else None
+        if unknown is None or unknown:
+            raise ValueError(f"hand={value!r} is invalid: allowed: a HandConfig or a dict of its fields {allowed}")
+        return cls(**{k: tuple(v) if isinstance(v, list) and k != "fingers" else v for k, v in value.items()})
 
 
-def _add_finger(spec, palm, cfg: HandConfig, finger: str, x: float, side: float):
+def _add_finger(spec, palm, cfg: HandConfig, f: FingerConfig):
     """One finger hanging from the palm at (x, side * base_y); ``side`` +1 for the thumb (faces -y)."""
+    finger, x, side = f.name, f.x, float(f.side)
     proximal, distal = finger_joints(finger)
     # hinge axis chosen so that a positive angle swings the fingertip towards the palm's centre line
     axis = [-side, 0, 0]
     w = cfg.link_half_width
     # the thumb works against two fingers: twice their gain, and twice their damping and armature so
     # that it closes at the same speed (a faster thumb reaches the object first and shoves it)
-    scale = 2.0 if finger == "thumb" else 1.0
+    scale = f.gain_scale
     base = palm.add_body(name=f"{finger}_base", pos=[x, side * cfg.finger_base_y, -cfg.palm_half[2]])
     base.add_joint(name=proximal, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis, range=list(cfg.joint_range),
                    damping=0.05 * scale, armature=0.001 * scale)
@@ -92,7 +171,7 @@ def _add_finger(spec, palm, cfg: HandConfig, finger: str, x: float, side: float)
                   damping=0.05 * scale, armature=0.001 * scale)
     # the distal link's upper half collides; its lower half carries the pad and is visual only, so what
     # the fingertip touches it touches through taxels (the pad is the fingertip's skin)
-    pad_height = cfg.pad.rows * cfg.pad.pitch
+    pad_height = cfg.sensor.footprint[1]
     pad_z = -cfg.distal_length + pad_height / 2 + 0.002
     upper = -pad_z - pad_height / 2
     tip.add_geom(name=f"{finger}_distal_link", type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -105,9 +184,9 @@ def _add_finger(spec, palm, cfg: HandConfig, finger: str, x: float, side: float)
     # pad on the inner face (towards -side * y), its normal pointing at the object
     angle = side * np.pi / 2  # rotate pad z onto -side * y: about x by +side*90 degrees
     quat = [np.cos(angle / 2), np.sin(angle / 2), 0, 0]
-    add_taxel_pad(spec, tip, cfg.pad, name=f"{finger}_pad", pos=[0, -side * w * 0.8, pad_z], quat=quat)
-    for joint, gain in ((proximal, cfg.finger_kp), (distal, cfg.finger_kp)):
-        kp = gain * (2 if finger == "thumb" else 1)
+    cfg.sensor.build(spec, tip, pad_name(finger), pos=[0, -side * w * 0.8, pad_z], quat=quat)
+    for joint in (proximal, distal):
+        kp = cfg.finger_kp * f.gain_scale
         spec.add_actuator(name=joint, target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT,
                           gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[kp] + [0] * 9,
                           biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0, -kp, 0] + [0] * 7,
@@ -124,9 +203,8 @@ def add_hand(spec: mujoco.MjSpec, cfg: HandConfig = HandConfig(), pos=(0.0, 0.0,
     stage.add_geom(name="palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=list(cfg.palm_half), mass=0.3,
                    rgba=[0.5, 0.5, 0.55, 1], contype=LINK_BIT, conaffinity=0)
     stage.add_site(name="palm_site", pos=[0, 0, -cfg.palm_half[2]], size=[0.003, 0, 0])
-    _add_finger(spec, stage, cfg, "thumb", 0.0, +1.0)
-    _add_finger(spec, stage, cfg, "finger_b", +cfg.finger_spread, -1.0)
-    _add_finger(spec, stage, cfg, "finger_c", -cfg.finger_spread, -1.0)
+    for finger in cfg.fingers:
+        _add_finger(spec, stage, cfg, finger)
     for name in WRIST_JOINTS:
         kp = cfg.wrist_yaw_kp if name == "hand_yaw" else cfg.wrist_kp
         spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,

@@ -12,10 +12,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tactile_tutorial.baselines import success_rate
-from tactile_tutorial.grasp_env import PHASES, TactileGraspEnv
+from tactile_tutorial.evaluation import success_rates
+from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.rollout import rollout
 
-RECENTER = PHASES.index("recenter")
+
+def zero_policy(obs, env) -> np.ndarray:
+    """No correction (the default motion alone), as any policy that has not yet acted."""
+    return np.zeros(env.action_space.shape, np.float32)
 
 
 def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0, lag: int = 0):
@@ -27,15 +31,10 @@ def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0,
     """
     X, Y, names = [], [], []
     for episode in range(n_episodes):
-        obs, info = env.reset(seed=seed + episode)
-        start = sum(env.phase_lengths[:RECENTER]) + lag
-        while env._step < start:
-            obs, _, terminated, truncated, info = env.step(np.zeros(env.action_space.shape, np.float32))
-            if terminated or truncated:
-                break
-        X.append(obs)
+        done = rollout(env, zero_policy, seed + episode, stop_at=env.schedule.start("recenter") + lag)
+        X.append(done["observation"])
         Y.append(env.grasp_correction_to_truth()[:2])
-        names.append(info["object"])
+        names.append(done["info"]["object"])
     return np.asarray(X, dtype=float), np.asarray(Y), names
 
 
@@ -115,11 +114,12 @@ class RecenterController:
         self._target = None
 
     def __call__(self, obs, env: TactileGraspEnv) -> np.ndarray:
+        env = env.unwrapped
         action = np.zeros(env.action_space.shape, dtype=np.float32)
-        if env.phase_of_step[env._step] == RECENTER:
-            if self._target is None or env._step == sum(env.phase_lengths[:RECENTER]):
+        if env.phase == "recenter":
+            if self._target is None or env.elapsed_steps == env.schedule.start("recenter"):
                 self._target = self.model.predict(obs)[0]
-            remaining = self._target - env._hand_correction[:2]
+            remaining = self._target - env.hand_correction[:2]
             action[:2] = np.clip(remaining / env.action_scale[:2], -1.0, 1.0)
         return action
 
@@ -141,6 +141,6 @@ def information_bound(touch: bool, n_fit: int = 600, n_eval: int = 100, seed: in
     X_test, Y_test, _ = decision_point_dataset(env, max(n_eval, 50), seed=seed)
     return {
         "r2": tuple(r_squared(Y_test, model.predict(X_test))),
-        "success": success_rate(env, RecenterController(model), env.objects, n_eval, seed=seed),
+        "success": success_rates(RecenterController(model), env, env.objects, n_eval, seed=seed),
         "model": model,
     }

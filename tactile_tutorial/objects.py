@@ -5,6 +5,9 @@ thing that changes between them. Here every object has the volume of a 2.5 cm sp
 of 0.1 kg; MuJoCo computes both from the geometry (a test checks them). Each object rests stably on a
 table in the pose given here: an upright capsule or an upright prolate ellipsoid would topple, so those lie
 on their side, their long axis along the world x axis.
+
+A new object is one ``SHAPES`` entry (``ObjectShape``): the env, the hand scene and the notebooks take
+everything from it (``docs/extending.md``).
 """
 from __future__ import annotations
 
@@ -17,6 +20,16 @@ MASS = 0.1
 """mass of every object (kg)."""
 
 
+VOLUMES = {
+    "cylinder": lambda s: np.pi * s[0] ** 2 * 2 * s[1],
+    "capsule": lambda s: np.pi * s[0] ** 2 * 2 * s[1] + 4 / 3 * np.pi * s[0] ** 3,
+    "ellipsoid": lambda s: 4 / 3 * np.pi * s[0] * s[1] * s[2],
+    "sphere": lambda s: 4 / 3 * np.pi * s[0] ** 3,
+    "box": lambda s: 8 * s[0] * s[1] * s[2],
+}
+"""volume (m^3) from a MuJoCo geom size, for every geom type an object may have."""
+
+
 @dataclass(frozen=True)
 class ObjectShape:
     name: str
@@ -26,10 +39,24 @@ class ObjectShape:
     """MuJoCo geom size (m): half-sizes, radius, half-length, as the geom type defines."""
     rest_height: float
     """height of the geom centre above the table when the object rests in its pose (m)."""
+    yaw_period: float | None = np.pi
+    """the turn about the vertical after which the grasp meets the same object again (rad): pi for a
+    shape the grasp sees the same after a half turn (capsule, ellipsoid; the cuboid too, whose quarter-turn
+    symmetry is not exploited), ``None`` for a body of revolution about the vertical (column, sphere), whose
+    yaw is never drawn, estimated or corrected. The true yaw is drawn uniformly over one period."""
     quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
     """orientation of the geom in the object's body frame (a capsule lies along x)."""
-    round: bool = False
-    """True when yaw about the vertical does not change the object (no yaw noise applies)."""
+
+    def __post_init__(self):
+        if self.geom not in VOLUMES:
+            raise ValueError(f"ObjectShape.geom={self.geom!r} is invalid: allowed: one of {sorted(VOLUMES)}")
+        if self.yaw_period is not None and not (np.isfinite(self.yaw_period) and self.yaw_period > 0):
+            raise ValueError(f"ObjectShape.yaw_period={self.yaw_period!r} is invalid: allowed: None or a number > 0")
+
+    @property
+    def has_yaw(self) -> bool:
+        """False for a body of revolution: no yaw is drawn, estimated or corrected."""
+        return self.yaw_period is not None
 
 
 _LYING = (np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0)  # z axis turned onto x: lying along x
@@ -37,16 +64,31 @@ _LYING = (np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0)  # z axis turned onto 
 SHAPES: dict[str, ObjectShape] = {
     s.name: s
     for s in (
-        ObjectShape("column", "cylinder", (0.020, 0.026), 0.026, round=True),
+        ObjectShape("column", "cylinder", (0.020, 0.026), 0.026, yaw_period=None),
         ObjectShape("capsule", "capsule", (0.018, 0.0201), 0.018, quat=_LYING),
         # lying on its shortest semi-axis: resting on the middle one (curvature radius b^2/c just under its
         # centre height c) it is unstable and rolls off a 3 degree tilt
         ObjectShape("ellipsoid", "ellipsoid", (0.032, 0.0222, 0.022), 0.022),
-        ObjectShape("sphere", "sphere", (0.025,), 0.025, round=True),
+        ObjectShape("sphere", "sphere", (0.025,), 0.025, yaw_period=None),
         ObjectShape("cuboid", "box", (0.02015, 0.02015, 0.02015), 0.02015),
     )
 }
 OBJECT_NAMES = tuple(SHAPES)
+"""the shipped objects (``SHAPES`` may gain more: "all" means every entry at the time it is asked)."""
+PAPER_OBJECTS = ("column", "capsule", "ellipsoid", "sphere")
+"""the paper's four objects; the cuboid is this tutorial's addition."""
+
+
+def object_names(object) -> list[str]:
+    """Names from ``object``: one name of ``SHAPES``, a list of them, "paper" or "all"."""
+    if isinstance(object, str):
+        names = {"paper": list(PAPER_OBJECTS), "all": list(SHAPES)}.get(object, [object])
+    else:
+        names = list(object) if isinstance(object, (list, tuple)) else [object]
+    if not names or any(not isinstance(n, str) or n not in SHAPES for n in names):
+        raise ValueError(f"object={object!r} is invalid: allowed: one of {list(SHAPES)}, a list of them, "
+                         "'paper' (column, capsule, ellipsoid, sphere) or 'all'")
+    return names
 
 
 def get_shape(name: str) -> ObjectShape:
@@ -57,16 +99,9 @@ def get_shape(name: str) -> ObjectShape:
 
 def geom_volume(shape: ObjectShape) -> float:
     """Volume (m^3) of the object's geom, from its size (MuJoCo computes the same from the geometry)."""
-    s = shape.size
-    if shape.geom == "cylinder":
-        return np.pi * s[0] ** 2 * 2 * s[1]
-    if shape.geom == "capsule":
-        return np.pi * s[0] ** 2 * 2 * s[1] + 4 / 3 * np.pi * s[0] ** 3
-    if shape.geom == "ellipsoid":
-        return 4 / 3 * np.pi * s[0] * s[1] * s[2]
-    if shape.geom == "sphere":
-        return 4 / 3 * np.pi * s[0] ** 3
-    return 8 * s[0] * s[1] * s[2]
+    if shape.geom not in VOLUMES:
+        raise ValueError(f"geom_volume: geom={shape.geom!r} is invalid: allowed: one of {sorted(VOLUMES)}")
+    return VOLUMES[shape.geom](shape.size)
 
 
 def add_object(spec: mujoco.MjSpec, name: str, pos=(0.0, 0.0), yaw: float = 0.0, friction=(1.0, 0.005, 0.0001),

@@ -230,10 +230,11 @@ def frame_with_heatmap_row(frame, images, vmax: float, cell: int = 24, gap: int 
     return out[: out.shape[0] // 2 * 2, : out.shape[1] // 2 * 2]
 
 
-def shade_phases(ax, phase_of_step, phase_names, alpha: float = 0.12, label: bool = True):
+def shade_phases(ax, phases, alpha: float = 0.12, label: bool = True):
     """Shade each phase of an episode on ``ax`` (x = step index; step ``k`` spans ``k - 0.5 .. k + 0.5``),
-    alternating grey, and write the phase names at the top. ``phase_of_step``: each step's phase index."""
-    phase_of_step = np.asarray(phase_of_step)
+    alternating grey, and write the phase names at the top. ``phases``: each step's phase name (e.g.
+    ``env.schedule.phase_of_steps()`` or a recorded episode's ``phases``)."""
+    phase_of_step = list(phases)
     if len(phase_of_step) == 0:
         return ax
     starts = [0] + [k for k in range(1, len(phase_of_step)) if phase_of_step[k] != phase_of_step[k - 1]]
@@ -242,17 +243,17 @@ def shade_phases(ax, phase_of_step, phase_names, alpha: float = 0.12, label: boo
         if n % 2 == 0:
             ax.axvspan(a - 0.5, b - 0.5, color="0.5", alpha=alpha, lw=0)
         if label:
-            ax.text((a + b - 1) / 2, 1.0, phase_names[phase_of_step[a]], transform=ax.get_xaxis_transform(),
+            ax.text((a + b - 1) / 2, 1.0, phase_of_step[a], transform=ax.get_xaxis_transform(),
                     ha="center", va="bottom", fontsize=7, color="0.3")
     return ax
 
 
-def plot_reward_terms(ax, terms, names, phase_of_step=None, phase_names=None, title: str | None = None,
+def plot_reward_terms(ax, terms, names, phases=None, title: str | None = None,
                       colors=None, legend: bool = True, sum_style: str = "k.-", ymax: float | None = None):
     """Per-step reward terms as stacked bars (positive terms up, negative down) and their sum (``sum_style``).
 
-    ``terms``: (steps, n) array, column ``k`` named ``names[k]``; with ``phase_of_step`` and ``phase_names``
-    the phases are shaded (``shade_phases``). ``ymax`` clips the y axis and writes the positive total above
+    ``terms``: (steps, n) array, column ``k`` named ``names[k]``; with ``phases`` (each step's phase name) the
+    phases are shaded (``shade_phases``). ``ymax`` clips the y axis and writes the positive total above
     each bar it cuts (e.g. a large one-off bonus). The legend goes outside the axes, on the right.
     Returns ``ax``.
     """
@@ -274,8 +275,8 @@ def plot_reward_terms(ax, terms, names, phase_of_step=None, phase_names=None, ti
     ax.set_ylim(low - pad, top + pad)
     for k in np.nonzero(up > top + pad)[0]:
         ax.annotate(f"{up[k]:.3g} \u2191", (k, top + pad), ha="center", va="top", fontsize=7)
-    if phase_of_step is not None and phase_names is not None:
-        shade_phases(ax, phase_of_step, phase_names)
+    if phases is not None:
+        shade_phases(ax, phases)
     ax.set_xlim(-0.5, max(len(terms), 1) - 0.5)
     ax.set_xlabel("env step")
     ax.set_ylabel("reward term")

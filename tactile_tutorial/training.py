@@ -1,15 +1,8 @@
 """PPO with and without touch (stable-baselines3), sized for a 2-core laptop CPU.
 
-``train(TrainConfig(touch=True, seed=0), "runs/touch_seed0")`` trains one arm and writes into its folder:
-
-- ``checkpoint.zip`` + ``vecnormalize.pkl`` + ``state.json``: the latest periodic checkpoint, written
-  atomically (temporary file, then rename); ``train`` resumes from it after an interruption;
-- ``best.zip`` (+ ``best_vecnormalize.pkl``): the checkpoint with the best success on *validation* seeds,
-  which are disjoint from the evaluation seeds;
-- ``episodes.csv``: one row per training episode (step, object, return, is_success, every reward term);
-- ``progress.csv`` and TensorBoard events (``events.out.tfevents.*``): SB3's own log plus success and
-  reward-term means;
-- ``validation.csv``: validation success at each checkpoint.
+``train(TrainConfig(touch=True, seed=0), "runs/touch_seed0")`` trains one arm into a run folder (its layout:
+``tactile_tutorial.runs``), resuming from its latest checkpoint after an interruption, and keeps the
+checkpoint with the best success on *validation* seeds, which are disjoint from the evaluation seeds.
 
 Every hyper-parameter is a ``TrainConfig`` field with the reason for its value.
 """
@@ -26,7 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial.grasp_env import PAPER_OBJECTS, TactileGraspEnv
+from tactile_tutorial import runs
+from tactile_tutorial.evaluation import LearnedPolicy, success_rates
+from tactile_tutorial.extras import require
+from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.checks import check_number
+from tactile_tutorial.objects import PAPER_OBJECTS, object_names
 
 VALIDATION_SEED = 50_000
 """validation episodes use seeds from here on; evaluation uses 0..n-1, training envs 10**6 + ..."""
@@ -75,10 +73,11 @@ class TrainConfig:
     env_kwargs: dict = field(default_factory=dict)
     """extra TactileGraspEnv arguments (noise, phase lengths, ...), the same for both arms."""
     train_noise_scale: float = 1.5
-    """training envs draw pose errors this many times wider than the env's (validation and evaluation do
-    not): at 1.0 errors beyond 2 sigma are 5 % of the episodes, and the policies re-centred only ~60 % of
-    them (every sphere failure of the touch arm); at 1.5 (with the held finger joints) touch seed 0 went from
-    91 % to 97 % on the sphere, and no touch from 39 % to 49 % on the column (docs/notes.md)."""
+    """training envs draw pose errors this many times wider than the env's (``noise_scale`` of the env,
+    multiplied into any the env arguments give; validation and evaluation do not): at 1.0 errors beyond 2
+    sigma are 5 % of the episodes, and the policies re-centred only ~60 % of them (every sphere failure of the
+    touch arm); at 1.5 (with the held finger joints) touch seed 0 went from 91 % to 97 % on the sphere, and no
+    touch from 39 % to 49 % on the column (docs/notes.md)."""
     normalize_observation: bool = False
     """VecNormalize on observations too (running mean and std, saved beside each checkpoint)."""
 
@@ -89,8 +88,24 @@ class TrainConfig:
                 raise ValueError(f"TrainConfig.{name}={value!r} is invalid: allowed: an integer >= 1")
         if not np.isfinite(self.train_noise_scale) or self.train_noise_scale <= 0:
             raise ValueError(f"TrainConfig.train_noise_scale={self.train_noise_scale!r} is invalid: allowed: > 0")
-        if self.n_validation < 0:
-            raise ValueError(f"TrainConfig.n_validation={self.n_validation!r} is invalid: allowed: >= 0")
+        check_number("TrainConfig.n_validation", self.n_validation, low=0, integer=True)
+        check_number("TrainConfig.seed", self.seed, low=0, integer=True)
+        check_number("TrainConfig.learning_rate", self.learning_rate, low=0, low_open=True)
+        check_number("TrainConfig.gamma", self.gamma, low=0, high=1)
+        check_number("TrainConfig.gae_lambda", self.gae_lambda, low=0, high=1)
+        check_number("TrainConfig.clip_range", self.clip_range, low=0, low_open=True)
+        check_number("TrainConfig.ent_coef", self.ent_coef, low=0)
+        check_number("TrainConfig.log_std_init", self.log_std_init)
+        if not isinstance(self.touch, (bool, np.bool_)):
+            raise ValueError(f"TrainConfig.touch={self.touch!r} is invalid: allowed: True or False")
+        if not self.net_arch or not all(isinstance(w, (int, np.integer)) and w >= 1 for w in self.net_arch):
+            raise ValueError(f"TrainConfig.net_arch={self.net_arch!r} is invalid: allowed: layer widths, integers >= 1")
+        try:
+            object_names(list(self.objects))
+        except ValueError as exc:
+            raise ValueError(f"TrainConfig.objects={list(self.objects)!r} is invalid: {str(exc).split(': ', 1)[1]}") from None
+        if not isinstance(self.env_kwargs, dict):
+            raise ValueError(f"TrainConfig.env_kwargs={self.env_kwargs!r} is invalid: allowed: a dict of env arguments")
 
     def to_json(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
@@ -104,23 +119,15 @@ validation success at 100k steps rose from 0.66 to 0.97, and its test success fr
 90/99/93/94/100 % (3 seeds). The touch arm's taxel features are of order one; it reaches 96-100 % without."""
 
 
-def arm_name(touch: bool) -> str:
-    return "touch" if touch else "no_touch"
-
-
-def run_name(touch: bool, seed: int) -> str:
-    """Folder name of one run, as ``reproduce`` lays them out: ``touch_seed0``, ``no_touch_seed2``."""
-    return f"{arm_name(touch)}_seed{seed}"
-
-
 def make_env(config: TrainConfig, index: int = 0):
     """Factory for one training env (a named function, not a lambda, so checkpoints pickle cleanly)."""
-    from stable_baselines3.common.monitor import Monitor
+    Monitor = require("stable_baselines3", purpose="training PPO").common.monitor.Monitor
 
     def _init():
-        base = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
-        base.pose_noise = config.train_noise_scale * base.pose_noise   # training envs only (see the field)
-        base.yaw_noise = config.train_noise_scale * base.yaw_noise
+        kwargs = dict(config.env_kwargs)
+        # training envs only (see the field); the noise model validates the product
+        kwargs["noise_scale"] = config.train_noise_scale * kwargs.get("noise_scale", 1.0)
+        base = TactileGraspEnv(object=list(config.objects), touch=config.touch, **kwargs)
         env = Monitor(base, info_keywords=("is_success",))
         env.reset(seed=10**6 + 1000 * config.seed + index)
         return env
@@ -128,27 +135,13 @@ def make_env(config: TrainConfig, index: int = 0):
     return _init
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file and a rename: readers never see half a file."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
-def vecnormalize_path(checkpoint: Path) -> Path:
-    """Where a checkpoint's VecNormalize statistics live: ``vecnormalize.pkl`` beside ``checkpoint.zip``,
-    ``NAME_vecnormalize.pkl`` beside ``NAME.zip`` (``checkpoint`` may be given with or without ``.zip``)."""
-    stem = Path(checkpoint).with_suffix("")
-    return stem.parent / ("vecnormalize.pkl" if stem.name == "checkpoint" else f"{stem.name}_vecnormalize.pkl")
-
-
 def _atomic_save(model, vecnorm, stem: Path) -> None:
-    """Write ``stem.zip`` and its ``vecnormalize_path`` atomically."""
+    """Write ``stem.zip`` and its ``runs.stats_path`` atomically."""
     tmp_zip = stem.with_name(stem.name + ".tmp.zip")
     model.save(tmp_zip)
     os.replace(tmp_zip, stem.with_suffix(".zip"))
     if vecnorm is not None:
-        norm_path = vecnormalize_path(stem)
+        norm_path = runs.stats_path(stem)
         tmp_norm = norm_path.with_name(norm_path.name + ".tmp")
         vecnorm.save(str(tmp_norm))
         os.replace(tmp_norm, norm_path)
@@ -165,39 +158,31 @@ def versions() -> dict:
             "numpy": np.__version__}
 
 
-def policy_success(model, config: TrainConfig, seeds: range, stagger: int = 0) -> dict[str, float]:
-    """Deterministic success per object of ``model`` on the given (consecutive) seeds.
+VALIDATION_STAGGER = 10_000
+"""object i's validation seeds start at ``VALIDATION_SEED + i * VALIDATION_STAGGER``. A seed fixes the pose
+error whatever the object, so with shared seeds the 4 x 25 episodes held only 25 errors (easy draws made every
+object look easy at once); staggered, they hold 100."""
 
-    A seed fixes the pose error whatever the object, so the same seeds give every object the same errors.
-    ``stagger`` shifts object i's seeds by ``i * stagger``: validation uses it, so its 4 x 25 episodes hold
-    100 different pose errors, not 25 (with 25 shared ones, easy draws made every object look easy at once).
-    """
-    from tactile_tutorial.evaluation import evaluate
 
+def validate(policy, config: TrainConfig) -> dict[str, float]:
+    """Success per training object on the validation seeds (the run's env, its own noise)."""
     env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
-    success = {}
-    for i, name in enumerate(config.objects):
-        wins = evaluate(model, env, [name], n_trials=len(seeds), seed=seeds.start + i * stagger)[name]
-        success[name] = float(np.mean(wins))
-    return success
+    return success_rates(policy, env, config.objects, config.n_validation, VALIDATION_SEED, VALIDATION_STAGGER)
 
 
 def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, verbose: int = 0):
     """Train one arm into ``out_dir`` (resuming if it holds a checkpoint); returns the SB3 model."""
-    import torch
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.logger import configure
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    from tactile_tutorial.evaluation import NormalizedPolicy
+    torch = require("torch", purpose="training PPO")
+    sb3 = require("stable_baselines3", purpose="training PPO")
+    PPO, BaseCallback, configure = sb3.PPO, sb3.common.callbacks.BaseCallback, sb3.common.logger.configure
+    DummyVecEnv, VecNormalize = sb3.common.vec_env.DummyVecEnv, sb3.common.vec_env.VecNormalize
 
     torch.set_num_threads(1)  # with 2 threads and a second busy process PPO fell from 1,700 to 61 steps/s
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    state_path = out / "state.json"
+    state_path = out / runs.STATE
     venv = DummyVecEnv([make_env(config, i) for i in range(config.n_envs)])
-    resumed = state_path.exists() and (out / "checkpoint.zip").exists()
+    resumed = state_path.exists() and (out / runs.CHECKPOINT).exists()
     normalized = config.normalize_reward or config.normalize_observation  # a VecNormalize wraps the envs
     if resumed:
         state = json.loads(state_path.read_text())
@@ -207,10 +192,10 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
                              "(only total_steps may change).\n"
                              f"saved: {state['config']}\nasked: {config.to_json()}")
         if normalized:
-            venv = VecNormalize.load(str(vecnormalize_path(out / "checkpoint")), venv)
-        model = PPO.load(out / "checkpoint.zip", env=venv, device="cpu")
-        _truncate_csv(out / "episodes.csv", state["steps"])
-        _truncate_csv(out / "validation.csv", state["steps"])
+            venv = VecNormalize.load(str(runs.stats_path(out / runs.CHECKPOINT)), venv)
+        model = PPO.load(out / runs.CHECKPOINT, env=venv, device="cpu")
+        runs.truncate_csv(out / runs.EPISODES, state["steps"])
+        runs.truncate_csv(out / runs.VALIDATION, state["steps"])
     else:
         state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0,
                  "versions": versions()}
@@ -233,7 +218,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
 
         def _on_training_start(self):
             self.sums = [dict() for _ in range(config.n_envs)]
-            self.file = open(out / "episodes.csv", "a", newline="")
+            self.file = open(out / runs.EPISODES, "a", newline="")
             self.writer = None
             self.recent = []
 
@@ -272,15 +257,14 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         state["steps"] = int(model.num_timesteps)
         state["wall_time"] = base_wall + time.time() - started
         if config.n_validation:
-            seeds = range(VALIDATION_SEED, VALIDATION_SEED + config.n_validation)
-            val = policy_success(NormalizedPolicy(model, vecnorm), config, seeds, stagger=10_000)
+            val = validate(LearnedPolicy(model, vecnorm), config)
             mean = float(np.mean(list(val.values())))
-            _append_csv(out / "validation.csv", {"step": state["steps"], "mean": mean, **val})
+            runs.append_csv(out / runs.VALIDATION, {"step": state["steps"], "mean": mean, **val})
             if mean > state["best_validation"]:
                 state["best_validation"], state["best_step"] = mean, state["steps"]
-                _atomic_save(model, vecnorm, out / "best")
-        _atomic_save(model, vecnorm, out / "checkpoint")
-        atomic_write_text(state_path, json.dumps(state, indent=1))
+                _atomic_save(model, vecnorm, out / Path(runs.BEST).stem)
+        _atomic_save(model, vecnorm, out / Path(runs.CHECKPOINT).stem)
+        runs.atomic_write_text(state_path, json.dumps(state, indent=1))
 
     class Checkpoints(BaseCallback):
         """Checkpoint at every multiple of ``checkpoint_every`` steps (checked after each rollout)."""
@@ -311,52 +295,3 @@ class LinearSchedule:
 
     def __call__(self, progress_remaining: float) -> float:
         return self.initial * progress_remaining
-
-
-def _append_csv(path: Path, row: dict) -> None:
-    new = not path.exists()
-    with open(path, "a", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(row))
-        if new:
-            writer.writeheader()
-        writer.writerow(row)
-
-
-def _truncate_csv(path: Path, max_step: int) -> None:
-    """Drop rows logged after the checkpoint we resume from, so a resumed log has no duplicates."""
-    if not path.exists():
-        return
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        return
-    keep = [r for r in rows if int(float(r["step"])) <= max_step]
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(keep)
-    os.replace(tmp, path)
-
-
-def converged_at(steps: np.ndarray, returns: np.ndarray, window: int = 20_000, tolerance: float = 0.05,
-                 smooth: int = 200) -> int | None:
-    """The paper's convergence criterion on the smoothed episode return.
-
-    ``max over 0 <= i <= window of |(R_{t+i} - R_t) / R_t| < tolerance``, with ``window`` >= 1k steps
-    and R the moving average of ``smooth`` episodes. Returns the first step t that satisfies it, or None.
-    """
-    if window < 1000:
-        raise ValueError(f"window={window!r} is invalid: allowed: >= 1000 steps (the paper's Delta >= 1k)")
-    steps, returns = np.asarray(steps), np.asarray(returns, dtype=float)
-    if len(returns) < smooth:
-        return None
-    R = np.convolve(returns, np.ones(smooth) / smooth, mode="valid")
-    S = steps[smooth - 1:]
-    for t in range(len(R)):
-        later = (S >= S[t]) & (S <= S[t] + window)
-        if S[-1] < S[t] + window or R[t] == 0:
-            return None
-        if np.max(np.abs((R[later] - R[t]) / R[t])) < tolerance:
-            return int(S[t])
-    return None

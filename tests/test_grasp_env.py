@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 import tactile_tutorial as tt
-from tactile_tutorial.baselines import oracle_policy, planned_pose_policy, run_episode
+from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
 from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.rollout import rollout
 
 
 @pytest.fixture(scope="module")
@@ -27,18 +28,19 @@ def test_registered_and_made_by_id():
 
 def test_docstring_tables_match_the_spaces(env, env_no_touch):
     doc = TactileGraspEnv.__doc__
-    assert f"Box(-1, 1, ({env.action_space.shape[0]},), float32)" in doc
-    obs_table = doc.split("## Observation Space")[1].split("k is the number")[0]
+    n = len(env.hand_config.fingers)
+    assert "Box(-1, 1, (4 + 2 n,), float32)" in doc and env.action_space.shape == (4 + 2 * n,)
+    obs_table = doc.split("## Observation Space")[1].split("n is the number")[0]
     rows = re.findall(r"^\s*\| (\w+) (\(touch only\) )?\|[^|]*\| ([^|]+?) \|\s*$", obs_table, re.M)
-    k = env.hand_config.pad.rows * env.hand_config.pad.cols
+    k = int(np.prod(env.hand_config.sensor.shape))
     rows = [row for row in rows if row[0] != "slice"]  # the header
-    sizes = {name: eval(size.replace("x", "*"), {"k": k}) for name, _, size in rows}
+    sizes = {name: eval(size.replace("x", "*"), {"k": k, "n": n}) for name, _, size in rows}
     touch_only = {name for name, flag, _ in rows if flag}
     assert sizes == {n: s.stop - s.start for n, s in env.observation_slices.items()}
     assert sum(sizes.values()) == env.observation_space.shape[0]
     assert sum(v for n, v in sizes.items() if n not in touch_only) == env_no_touch.observation_space.shape[0]
     action_rows = doc.split("## Action Space")[1].split("## Observation Space")[0]
-    assert "| 4-9 |" in action_rows and "| 0-2 |" in action_rows and "| 3 |" in action_rows
+    assert "| 4- |" in action_rows and "| 0-2 |" in action_rows and "| 3 |" in action_rows
 
 
 def test_passes_gymnasium_and_sb3_env_checkers():
@@ -57,8 +59,9 @@ def test_reward_is_the_sum_of_its_named_terms_every_step(env):
     done = False
     while not done:
         _, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, 10))
-        assert set(info["reward_terms"]) == names
+        assert set(info["reward_terms"]) == set(info["raw_terms"]) == names
         assert reward == pytest.approx(sum(info["reward_terms"].values()), abs=1e-12)
+        assert info["reward_terms"] == env.reward_config.weigh(info["raw_terms"])
         done = terminated or truncated
 
 
@@ -78,14 +81,14 @@ def test_touch_arm_sees_everything_the_no_touch_arm_sees_plus_touch(env, env_no_
     a, _ = env.reset(seed=5)
     b, _ = env_no_touch.reset(seed=5)
     assert np.array_equal(a[: b.shape[0]], b)
-    for _ in range(env.phase_lengths[0]):
+    for _ in env.schedule.steps("probe"):
         a, *_ = env.step(np.zeros(10))
         b, *_ = env_no_touch.step(np.zeros(10))
     assert np.array_equal(a[: b.shape[0]], b)
     assert a[env.observation_slices["tactile_held"]].any(), "the probe's readings are held"
     held = env.observation_slices["finger_joints_held"]
     assert np.array_equal(b[held], b[env.observation_slices["finger_joints"]]), "both arms hold the joints"
-    for _ in range(env.phase_lengths[1]):
+    for _ in env.schedule.steps("release"):
         b, *_ = env_no_touch.step(np.zeros(10))
     assert not np.allclose(b[held], b[env.observation_slices["finger_joints"]]), "released, the hold stays"
 
@@ -121,8 +124,20 @@ BAD = [
     (dict(grasp_steps=0), "grasp_steps=0"),
     (dict(render_mode="human"), "render_mode='human'"),
     (dict(yaw_noise=-1), "yaw_noise=-1"),
-    (dict(reward={"gama": 5.0}), "unknown weights \\['gama'\\].*'gamma'"),
-    (dict(reward=5.0), "reward=5.0.*RewardWeights"),
+    (dict(reward={"gamma": 5.0}), "unknown keys \\['gamma'\\].*'hand_displacement'"),
+    (dict(reward=5.0), "reward=5.0.*RewardConfig"),
+    (dict(touch="no"), "touch='no'.*True or False"),
+    (dict(success_height=-1), "success_height=-1"),
+    (dict(max_hand_step=-1), "max_hand_step=-1"),
+    (dict(max_hand_step=float("nan")), "max_hand_step=nan"),
+    (dict(frame_skip=2.5), "frame_skip=2.5.*integer"),
+    (dict(lift_height=float("nan")), "lift_height=nan"),
+    (dict(reward={"contact": float("nan")}), "contact.*nan"),
+    (dict(hand={"finger_kp": float("nan")}), "finger_kp=nan"),
+    (dict(hand={"fingerkp": 1.0}), "hand=.*fingerkp"),
+    (dict(pose_noise=("a", 0, 0)), "pose_noise"),
+    (dict(noise_scale=-1), "noise_scale=-1"),
+    (dict(hand_phases=("grip",)), "hand_phases"),
 ]
 
 
@@ -132,17 +147,19 @@ def test_bad_arguments_say_what_is_allowed(kwargs, message):
         TactileGraspEnv(**kwargs)
 
 
-def test_reward_weights_from_json_are_the_dataclass():
-    """The CLI's ``--env-kwargs`` is JSON, so a dict of weights must mean the same as RewardWeights."""
-    from tactile_tutorial.grasp_env import RewardWeights
+def test_reward_scales_from_json_are_the_config():
+    """The CLI's ``--env-kwargs`` is JSON, so a dict of term scales must mean the same as the RewardConfig."""
+    from tactile_tutorial.reward import RewardConfig
 
-    assert TactileGraspEnv(object="sphere", reward={"gamma": 5.0}).reward_weights == RewardWeights(gamma=5.0)
+    env = TactileGraspEnv(object="sphere", reward={"hand_displacement": -5.0})
+    assert env.reward_config == RewardConfig().replace(hand_displacement=-5.0)
+    assert env.reward_config.scales["contact"] == RewardConfig().scales["contact"]
 
 
 def test_render_shows_taxels_coloured_by_force():
     env = TactileGraspEnv(object="cuboid", render_mode="rgb_array")
     env.reset(seed=0)
-    for _ in range(env.phase_lengths[0]):
+    for _ in env.schedule.steps("probe"):
         env.step(np.zeros(10))
     frame = env.render()
     assert frame.shape == (360, 480, 3) and frame.std() > 5
@@ -155,8 +172,8 @@ def test_render_shows_taxels_coloured_by_force():
 def test_oracle_lifts_where_trusting_the_estimate_fails(env):
     # a 2.5 cm error across the pads: the planned grasp misses the column, the oracle re-centres
     options = {"object": "column", "pose_error": [0.025, 0.0, 0.0, 0.0]}
-    assert not run_episode(env, planned_pose_policy, 0, options)["is_success"]
-    result = run_episode(env, oracle_policy, 0, options)
+    assert not rollout(env, planned_pose_policy, 0, options)["info"]["is_success"]
+    result = rollout(env, oracle_policy, 0, options)["info"]
     assert result["is_success"] and result["object_height"] > 0.05
 
 
@@ -177,3 +194,26 @@ def test_the_workspace_limit_keeps_the_pads_off_the_table(clearance, touches_tab
             touched |= other is not None and m.body(m.geom_bodyid[other]).name.startswith(
                 tuple(f"{f}_pad" for f in ("thumb", "finger_b", "finger_c")))
     assert touched == touches_table
+
+
+def test_step_rejects_bad_actions_and_steps_outside_an_episode():
+    env = TactileGraspEnv(object="sphere")
+    with pytest.raises(RuntimeError, match="before reset"):
+        env.step(np.zeros(10))
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(3,\).*\(10,\)"):
+        env.step(np.zeros(3))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.full(10, np.nan))
+    with pytest.raises(ValueError, match="action="):
+        env.step("left")
+    for _ in range(env.max_episode_steps):
+        env.step(np.zeros(10))
+    with pytest.raises(RuntimeError, match="after the episode ended"):
+        env.step(np.zeros(10))
+
+
+@pytest.mark.parametrize("error", [[np.nan, 0, 0, 0], [0.01, 0, 0], "big"])
+def test_a_bad_pose_error_option_is_named(error):
+    with pytest.raises(ValueError, match="pose_error"):
+        TactileGraspEnv(object="sphere").reset(seed=0, options={"pose_error": error})

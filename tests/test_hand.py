@@ -20,7 +20,7 @@ def test_hand_has_three_tactile_fingertips_facing_the_object():
     mujoco.mj_forward(model, data)
     assert model.nu == len(FINGER_JOINTS) + 4
     for finger in FINGERS:
-        assert tt.TactileReader(model, f"{finger}_pad").shape == HandConfig().pad.shape
+        assert tt.TactileReader(model, f"{finger}_pad").shape == HandConfig().sensor.shape
         normal = data.body(f"{finger}_pad").xmat.reshape(3, 3)[:, 2]
         to_axis = -np.sign(data.body(f"{finger}_pad").xpos[1])
         assert np.allclose(normal, [0, to_axis, 0], atol=1e-9), finger

@@ -16,8 +16,10 @@ def test_decision_point_is_the_first_recenter_step_and_targets_are_the_true_corr
     env = TactileGraspEnv(object="column")
     X, Y, names = decision_point_dataset(env, 4, seed=0)
     assert X.shape == (4, env.observation_space.shape[0]) and names == ["column"] * 4
+    from tactile_tutorial.schedule import PHASES
+
     phase = X[:, env.observation_slices["phase"]]
-    assert (phase[:, 2] == 1).all() and (phase[:, -1] == 0).all()
+    assert (phase[:, PHASES.index("recenter")] == 1).all() and (phase[:, -1] == 0).all()
     # the column is round; the gentle probe leaves it in place across the pads (x) and nudges it along the
     # closing axis (y, where the fingers centre it): the correction is minus the estimate error, plus the nudge
     errors = np.array([env.reset(seed=s)[1]["pose_error"][:2] for s in range(4)])
@@ -32,10 +34,7 @@ def test_a_perfect_prediction_recenters_like_the_oracle():
         def predict(self, obs):
             return env.grasp_correction_to_truth()[None, :2]
 
+    from tactile_tutorial.rollout import rollout
+
     controller = RecenterController(Truth())
-    obs, _ = env.reset(seed=0, options={"pose_error": [0.025, 0.0, 0.0, 0.0]})
-    done = False
-    while not done:
-        obs, _, terminated, truncated, info = env.step(controller(obs, env))
-        done = terminated or truncated
-    assert info["is_success"]
+    assert rollout(env, controller, 0, {"pose_error": [0.025, 0.0, 0.0, 0.0]})["info"]["is_success"]

@@ -4,9 +4,11 @@ import json
 import numpy as np
 import pytest
 
-from tactile_tutorial.evaluation import ObservationMismatch, compare_arms, load_policy, wilson_interval
+from tactile_tutorial.evaluation import ObservationMismatch, load_policy
 from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.training import TrainConfig, converged_at, train
+from tactile_tutorial.learning_curves import converged_at
+from tactile_tutorial.statistics import compare_arms, wilson_interval
+from tactile_tutorial.training import TrainConfig, train
 
 TINY = dict(total_steps=512, n_envs=2, n_steps=128, batch_size=128, n_epochs=1, checkpoint_every=256,
             n_validation=1, objects=("column",))
@@ -94,21 +96,28 @@ def test_training_envs_draw_wider_errors_than_validation_and_evaluation():
     from tactile_tutorial.training import make_env
 
     wide = make_env(TrainConfig(train_noise_scale=1.5))().unwrapped
-    assert np.allclose(wide.pose_noise, 1.5 * TactileGraspEnv().pose_noise) and np.isclose(wide.yaw_noise, 0.15)
+    default = TactileGraspEnv().pose_noise
+    assert np.allclose(wide.pose_noise.position_sigma, 1.5 * default.position_sigma)
+    assert np.isclose(wide.pose_noise.scaled_yaw_sigma, 0.15)
     same = make_env(TrainConfig(train_noise_scale=1.0))().unwrapped
-    assert np.allclose(same.pose_noise, TactileGraspEnv().pose_noise)
+    assert np.allclose(same.pose_noise.position_sigma, default.position_sigma)
+    # an env argument's own scale multiplies in, and goes through the noise model's validation
+    both = make_env(TrainConfig(train_noise_scale=1.5, env_kwargs={"noise_scale": 2.0}))().unwrapped
+    assert both.pose_noise.scale == 3.0
+    with pytest.raises(ValueError, match="noise_scale=-1.5"):
+        make_env(TrainConfig(train_noise_scale=1.5, env_kwargs={"noise_scale": -1.0}))()
 
 
 def test_validation_gives_every_object_its_own_pose_errors(monkeypatch):
     """A seed fixes the pose error whatever the object: staggered seeds make 4 x n validation episodes hold
     4 x n different errors, so one lucky set of easy draws cannot make every object look easy at once."""
-    from tactile_tutorial.training import policy_success
+    from tactile_tutorial.evaluation import success_rates
+    from tactile_tutorial.training import VALIDATION_SEED, VALIDATION_STAGGER, validate
 
-    class ZeroPolicy:
-        def predict(self, obs, deterministic=True):
-            return np.zeros(10, np.float32), None
+    def zero_policy(obs, env):
+        return np.zeros(10, np.float32)
 
-    config = TrainConfig(touch=False, objects=("sphere", "column"))
+    config = TrainConfig(touch=False, objects=("sphere", "column"), n_validation=3)
     seen = []
     original = TactileGraspEnv.reset
 
@@ -118,22 +127,24 @@ def test_validation_gives_every_object_its_own_pose_errors(monkeypatch):
         return obs, info
 
     monkeypatch.setattr(TactileGraspEnv, "reset", recording_reset)
-    policy_success(ZeroPolicy(), config, range(100, 103), stagger=1000)
+    validate(zero_policy, config)
     staggered = {error for _, error in seen}
+    assert seen[0][1] == tuple(TactileGraspEnv(object="sphere").reset(seed=VALIDATION_SEED)[1]["pose_error"])
+    assert VALIDATION_STAGGER >= 25
     seen.clear()
-    policy_success(ZeroPolicy(), config, range(100, 103))
+    success_rates(zero_policy, TactileGraspEnv(object=["sphere", "column"], touch=False), config.objects, 3, 100)
     shared = {error for _, error in seen}
     assert len(staggered) == 6 and len(shared) == 3
 
 
 def test_a_run_on_normalised_observations_loads_as_a_policy_on_raw_ones(tmp_path):
-    from tactile_tutorial.evaluation import NormalizedPolicy
+    from tactile_tutorial.evaluation import LearnedPolicy
 
     train(TrainConfig(touch=False, seed=0, normalize_observation=True, **TINY), tmp_path, progress_bar=False)
     env = TactileGraspEnv(object="column", touch=False)
     policy = load_policy(tmp_path / "best.zip", env)
-    assert isinstance(policy, NormalizedPolicy) and policy.vecnorm.norm_obs
+    assert isinstance(policy, LearnedPolicy) and policy.vecnorm.norm_obs
     obs, _ = env.reset(seed=0)
     action, _ = policy.predict(obs)
     expected, _ = policy.model.predict(policy.vecnorm.normalize_obs(obs), deterministic=True)
-    assert np.array_equal(action, expected)
+    assert np.array_equal(action, expected) and np.array_equal(policy(obs, env), expected)

@@ -1,113 +1,25 @@
-"""Notebook 06 (reward design): log an episode's reward terms once, re-weight them offline, and the exercise's
-checker (the paper's contact term T from the pad forces).
+"""Checker for notebook 06's exercise (reward design): the paper's contact term T from the pad forces.
 
-The physics never reads the reward, so one episode logged with unit weights and no caps (``RAW_WEIGHTS``)
-holds every raw quantity the reward is built from; ``reweight`` turns it into the terms of any
-``RewardWeights`` exactly (the notebook asserts this against the env), which makes weight sweeps free.
-``acting_phases``/``effective_actions`` say where the env let the policy's actions act (``hand_phases``,
-``finger_phases``), and ``action_rate`` measures jitter, which the reward does not price.
+The reference calls the library's own ``reward.fingertips_in_contact``; the analysis the notebook does around
+it (raw terms, re-weighting, where the policy may act) lives in ``tactile_tutorial.reward``,
+``tactile_tutorial.schedule`` and ``tactile_tutorial.rollout``.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from tactile_tutorial.exercises._check import _check_cases, _scalar_judgement
-from tactile_tutorial.grasp_env import CONTACT_THRESHOLD, PHASES, RewardWeights, TactileGraspEnv
+from tactile_tutorial.reward import RewardConfig, fingertips_in_contact
 
-TERMS = ("contact", "hand_displacement", "finger_deviation", "object_position", "object_orientation", "lift",
-         "success")
-"""the order of the columns of a logged ``terms`` array (the keys of ``info["reward_terms"]``)."""
-
-RAW_WEIGHTS = RewardWeights(beta=1.0, gamma=1.0, fjoint=1.0, position=1.0, orientation=1.0, cap=np.inf,
-                            lift=1.0, success=1.0)
-"""unit weights and no cap: each logged term is then the raw quantity (count, metres, radians, 0/1)."""
-
-
-def log_episode(env: TactileGraspEnv, policy, seed: int, options: dict | None = None,
-                frames=0) -> dict:
-    """Run one episode and keep every step's reward terms.
-
-    Returns a dict: ``terms`` (steps, 7) in the order of ``TERMS``; ``reward`` (steps,) as ``env.step``
-    returned it; ``phase`` (steps,) the phase index of each step (``grasp_env.PHASES``); ``actions``
-    (steps, 10); ``forces`` (steps, 3, rows, cols) the pad forces after each step; ``info`` the last
-    step's info; ``terminated`` and ``truncated`` as the last ``env.step`` returned them (the env reports
-    the schedule's end as ``terminated``; only ``info["physics_error"]`` marks an early end); ``return`` the
-    summed reward. With ``frames`` an int n > 0 (a frame after every n-th step)
-    or a sequence of step indices, also ``frames``, the rendered frames (always including the last step),
-    and ``frame_steps``, their step indices (the env needs ``render_mode="rgb_array"``; a frame costs
-    ~0.15 s on a CPU, far more than a step).
-    """
-    base = env.unwrapped
-    obs, info = env.reset(seed=seed, options=options)
-    every = int(frames) if np.ndim(frames) == 0 else 0
-    chosen = set() if np.ndim(frames) == 0 else {int(k) for k in frames}
-    terms, rewards, phases, actions, forces, pictures, picture_steps, done = [], [], [], [], [], [], [], False
-    while not done:
-        phases.append(int(base.phase_of_step[base._step]))
-        action = np.asarray(policy(obs, env), dtype=np.float32)
-        obs, reward, terminated, truncated, info = env.step(action)
-        terms.append([info["reward_terms"][k] for k in TERMS])
-        rewards.append(reward)
-        actions.append(action)
-        forces.append(base.pad_forces())
-        done = terminated or truncated
-        k = len(terms) - 1
-        if (every or chosen) and (done or (k % every == 0 if every else k in chosen)):
-            pictures.append(env.render())
-            picture_steps.append(k)
-    out = {"terms": np.array(terms, dtype=float), "reward": np.array(rewards), "phase": np.array(phases),
-           "actions": np.array(actions), "forces": np.array(forces), "info": info,
-           "return": float(np.sum(rewards)), "terminated": bool(terminated), "truncated": bool(truncated)}
-    if picture_steps:
-        out["frames"], out["frame_steps"] = pictures, np.array(picture_steps)
-    return out
-
-
-def acting_phases(env: TactileGraspEnv) -> dict[str, list[str]]:
-    """The phases in which the policy's hand and finger actions take effect (``hand_phases``,
-    ``finger_phases`` of the env): ``{"hand": [...], "fingers": [...]}``."""
-    base = env.unwrapped
-    return {"hand": [p for p, on in zip(PHASES, base._hand_mask) if on],
-            "fingers": [p for p, on in zip(PHASES, base._finger_mask) if on]}
-
-
-def effective_actions(env: TactileGraspEnv, episode: dict) -> np.ndarray:
-    """The actions of a logged episode as the env applied them: zero where the env ignored them (the hand
-    entries 0-3 outside ``hand_phases``, the finger entries 4-9 outside ``finger_phases``)."""
-    acting = acting_phases(env)
-    phase = np.asarray(episode["phase"])
-    hand = np.isin(phase, [PHASES.index(p) for p in acting["hand"]])
-    fingers = np.isin(phase, [PHASES.index(p) for p in acting["fingers"]])
-    mask = np.concatenate([np.repeat(hand[:, None], 4, axis=1), np.repeat(fingers[:, None], 6, axis=1)], axis=1)
-    return np.asarray(episode["actions"]) * mask
-
-
-def action_rate(actions: np.ndarray) -> float:
-    """How much an action sequence jitters: the summed |a_t - a_(t-1)| over steps and entries (what an
-    action-rate penalty would charge, per unit weight)."""
-    return float(np.abs(np.diff(np.asarray(actions, dtype=float), axis=0)).sum())
-
-
-def reweight(raw: np.ndarray, weights: RewardWeights) -> np.ndarray:
-    """The terms of ``weights`` from terms logged with ``RAW_WEIGHTS`` (same shape, columns as ``TERMS``).
-
-    Every term is its weight times the raw quantity, except the object errors, which are capped first:
-    the position error at ``cap`` metres and the orientation error at ``10 cap`` radians.
-    """
-    raw = np.asarray(raw, dtype=float)
-    w = weights
-    out = raw * np.array([w.beta, w.gamma, w.fjoint, 0.0, 0.0, w.lift, w.success])
-    out[:, 3] = -w.position * np.minimum(-raw[:, 3], w.cap)
-    out[:, 4] = -w.orientation * np.minimum(-raw[:, 4], 10 * w.cap)
-    return out
+CONTACT_THRESHOLD = RewardConfig().contact_threshold
+"""the threshold the env uses (N)."""
 
 
 # --------------------------------------------------------------------------------------------- exercise
 def contact_term_reference(pad_forces, beta: float = 1.0) -> float:
     """The paper's contact term beta * T: T counts the fingertips whose pad's *total* normal force exceeds
-    ``CONTACT_THRESHOLD`` (strictly). ``pad_forces``: (3, rows, cols) taxel forces in newtons."""
-    totals = np.asarray(pad_forces, dtype=float).sum(axis=(1, 2))
-    return float(beta * np.count_nonzero(totals > CONTACT_THRESHOLD))
+    the reward's ``contact_threshold`` (strictly). ``pad_forces``: (pads, rows, cols) taxel forces in newtons."""
+    return float(beta * fingertips_in_contact(np.asarray(pad_forces, dtype=float), CONTACT_THRESHOLD))
 
 
 def _cases():

@@ -1,0 +1,123 @@
+"""The grasp scene's physics, with named getters (after dm_control's ``Physics``), apart from the task.
+
+``GraspPhysics`` builds one compiled model per object (hand, table, object) and answers in the task's
+words: the finger joint angles, the wrist pose, the pads' force images, the object's position, yaw, speed and
+height, the lowest point of the fingertips' skin. The task (``grasp_env``) decides what to do with them; it
+never indexes ``qpos`` itself.
+"""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from tactile_tutorial.hand import WRIST_JOINTS, HandConfig, hand_scene
+from tactile_tutorial.objects import ObjectShape, add_object
+
+OPEN_FINGERS = (-0.3, -0.1)
+"""(proximal, distal) targets of an open finger (rad), at the start of an episode."""
+CLOSED_FINGERS = (0.6, 0.2)
+"""the default motion's targets while the fingers close: probe, grasp and lift."""
+EASED_FINGERS = (-0.1, 0.0)
+"""slightly open: release and recenter, the probe's contact let go so the hand can move."""
+
+
+class GraspPhysics:
+    """One object's scene: ``model``, ``data`` and the getters and setters the task uses."""
+
+    def __init__(self, hand: HandConfig, shape: ObjectShape):
+        spec = hand_scene(hand)
+        add_object(spec, shape.name, conaffinity=3)
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self.hand, self.shape = hand, shape
+        m = self.model
+        joints = hand.finger_joints
+        self._act_wrist = np.array([m.actuator(n).id for n in WRIST_JOINTS])
+        self._act_finger = np.array([m.actuator(n).id for n in joints])
+        self._qpos_wrist = np.array([m.joint(n).qposadr[0] for n in WRIST_JOINTS])
+        self._qpos_finger = np.array([m.joint(n).qposadr[0] for n in joints])
+        self._obj_qpos = m.joint("object_free").qposadr[0]
+        self._obj_dof = m.joint("object_free").dofadr[0]
+        self._obj_body = m.body("object").id
+        self.readers = [hand.sensor.reader(m, name) for name in hand.pad_names]
+        self._skin_geoms = np.concatenate([r.skin_geoms for r in self.readers])
+        self._full_gain = m.actuator_gainprm[self._act_finger, 0].copy()
+        self.hand_origin = m.body("hand").pos.copy()
+        mujoco.mj_forward(m, self.data)
+        # height of the pads' centre below the hand origin with the fingers at rest
+        self.pad_drop = self.hand_origin[2] - self.data.body(hand.pad_names[0]).xpos[2]
+
+    # ------------------------------------------------------------------------------------------ getters
+    def finger_angles(self) -> np.ndarray:
+        """Finger joint angles (rad), two per finger (proximal, distal) in finger order, a copy."""
+        return self.data.qpos[self._qpos_finger].copy()
+
+    def wrist_pose(self) -> np.ndarray:
+        """The wrist stage's x, y, z (m) and yaw (rad), a copy."""
+        return self.data.qpos[self._qpos_wrist].copy()
+
+    def wrist_z_target(self) -> float:
+        return float(self.data.ctrl[self._act_wrist[2]])
+
+    def pad_forces(self) -> np.ndarray:
+        """``(fingers, rows, cols)`` images of the fingertip sensors (N)."""
+        return np.stack([r.read(self.data) for r in self.readers])
+
+    def object_position(self) -> np.ndarray:
+        return self.data.xpos[self._obj_body].copy()
+
+    def object_quat(self) -> np.ndarray:
+        return self.data.xquat[self._obj_body].copy()
+
+    def object_yaw(self) -> float:
+        quat = self.data.xquat[self._obj_body]
+        return float(2 * np.arctan2(quat[3], quat[0]))
+
+    def object_vertical_speed(self) -> float:
+        return float(self.data.qvel[self._obj_dof + 2])
+
+    def object_height(self) -> float:
+        """Height of the object's centre above its rest height (m)."""
+        return float(self.data.xpos[self._obj_body, 2] - self.shape.rest_height)
+
+    def skin_bottom(self) -> float:
+        """Height of the lowest point of the fingertips' sensing skin (m)."""
+        return float(self.data.geom_xpos[self._skin_geoms, 2].min() - self.hand.sensor.skin_radius)
+
+    def warnings(self) -> int:
+        """How many MuJoCo warnings have been raised so far (a rise means the physics became unstable)."""
+        return int(self.data.warning.number.sum())
+
+    def is_finite(self) -> bool:
+        return bool(np.isfinite(self.data.qpos).all())
+
+    # ------------------------------------------------------------------------------------------ setters
+    def reset(self, object_xy, object_yaw: float, wrist_pose) -> None:
+        """The object at rest at ``object_xy`` and ``object_yaw``, the hand at ``wrist_pose``, fingers open."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        self.set_finger_gain(1.0)
+        d.qpos[self._obj_qpos:self._obj_qpos + 3] = [*object_xy, self.shape.rest_height]
+        d.qpos[self._obj_qpos + 3:self._obj_qpos + 7] = [np.cos(object_yaw / 2), 0, 0, np.sin(object_yaw / 2)]
+        open_fingers = self.finger_targets(OPEN_FINGERS)
+        d.qpos[self._qpos_wrist] = wrist_pose
+        d.qpos[self._qpos_finger] = open_fingers
+        self.set_targets(wrist_pose, open_fingers)
+        mujoco.mj_forward(m, d)
+
+    def finger_targets(self, per_finger) -> np.ndarray:
+        """One (proximal, distal) pair of targets repeated for every finger."""
+        return np.tile(per_finger, len(self.hand.fingers))
+
+    def set_finger_gain(self, fraction: float) -> None:
+        """Finger actuators at ``fraction`` of their full position gain (the probe closes gently)."""
+        gain = self._full_gain * fraction
+        self.model.actuator_gainprm[self._act_finger, 0] = gain
+        self.model.actuator_biasprm[self._act_finger, 1] = -gain
+
+    def set_targets(self, wrist_pose, finger_angles) -> None:
+        self.data.ctrl[self._act_wrist] = wrist_pose
+        self.data.ctrl[self._act_finger] = finger_angles
+
+    def step(self, n: int) -> None:
+        mujoco.mj_step(self.model, self.data, nstep=n)

@@ -1,0 +1,184 @@
+"""The run folder: its layout, atomic writes, hashes, and reading a run back (one module owns it).
+
+``training.train`` writes a run folder; ``evaluation``, ``results``, the CLI, the notebooks and the exercises
+read it through this module only:
+
+    runs/touch_seed0/
+      state.json              steps, wall time, best validation, versions and the TrainConfig
+      checkpoint.zip          latest periodic checkpoint (+ vecnormalize.pkl: its normalisation statistics)
+      best.zip                best checkpoint on validation seeds (+ best_vecnormalize.pkl)
+      episodes.csv            one row per training episode: step, object, return, success, every reward term
+      validation.csv          validation success per object at each checkpoint
+      progress.csv, events.*  SB3's own log (CSV and TensorBoard)
+      model_card.json         written by evaluation: command, config, versions, sha256, outcomes
+
+``reproduce`` lays runs out as ``<arm>_seed<k>`` beside ``results.json`` and ``results.md``.
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+STATE, CHECKPOINT, BEST, MODEL_CARD = "state.json", "checkpoint.zip", "best.zip", "model_card.json"
+EPISODES, VALIDATION, PROGRESS = "episodes.csv", "validation.csv", "progress.csv"
+RESULTS_JSON, RESULTS_MD = "results.json", "results.md"
+ARMS = ("touch", "no_touch")
+
+
+def arm_name(touch: bool) -> str:
+    return "touch" if touch else "no_touch"
+
+
+def run_name(touch: bool, seed: int) -> str:
+    """Folder name of one run, as ``reproduce`` lays them out: ``touch_seed0``, ``no_touch_seed2``."""
+    return f"{arm_name(touch)}_seed{seed}"
+
+
+def stats_path(checkpoint: str | Path) -> Path:
+    """Where a checkpoint's normalisation statistics live: ``vecnormalize.pkl`` beside ``checkpoint.zip``,
+    ``NAME_vecnormalize.pkl`` beside ``NAME.zip`` (``checkpoint`` may be given with or without ``.zip``)."""
+    stem = Path(checkpoint).with_suffix("")
+    return stem.parent / ("vecnormalize.pkl" if stem.name == "checkpoint" else f"{stem.name}_vecnormalize.pkl")
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` via a temporary file and a rename: readers never see half a file."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def sha256(path: str | Path) -> str:
+    """Hex sha256 of a file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def read_state(run_dir: str | Path) -> dict:
+    """A run's ``state.json``; a clear error if the folder holds none."""
+    path = Path(run_dir) / STATE
+    if not path.exists():
+        raise FileNotFoundError(f"{Path(run_dir)} holds no {STATE}: it is not a run folder written by "
+                                "`python -m tactile_tutorial train`")
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path} is not valid JSON ({exc})") from None
+
+
+def read_csv(path: str | Path) -> dict[str, np.ndarray]:
+    """A CSV file as ``{column: array}``: numeric columns as floats (empty cells NaN), the rest as strings."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    out = {}
+    for key in (rows[0] if rows else {}):
+        values = [r[key] for r in rows]
+        try:
+            out[key] = np.array([float(v) if v != "" else np.nan for v in values])
+        except ValueError:
+            out[key] = np.array(values)
+    return out
+
+
+def append_csv(path: str | Path, row: dict) -> None:
+    """Append one row, writing the header first if the file is new."""
+    path = Path(path)
+    new = not path.exists()
+    with open(path, "a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(row))
+        if new:
+            writer.writeheader()
+        writer.writerow(row)
+
+
+def truncate_csv(path: str | Path, max_step: int) -> None:
+    """Drop rows logged after ``max_step`` (the checkpoint a run resumes from), so its log has no duplicates."""
+    path = Path(path)
+    if not path.exists():
+        return
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return
+    keep = [r for r in rows if int(float(r["step"])) <= max_step]
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(keep)
+    os.replace(tmp, path)
+
+
+def load_logs(run_dir: str | Path) -> dict:
+    """``{"episodes", "validation", "progress": {column: array} or None, "state": dict or None, "name", "dir"}``."""
+    run_dir = Path(run_dir)
+    out = {"name": run_dir.name, "dir": run_dir}
+    for key, name in (("episodes", EPISODES), ("validation", VALIDATION), ("progress", PROGRESS)):
+        path = run_dir / name
+        out[key] = read_csv(path) if path.exists() and path.stat().st_size else None
+    out["state"] = read_state(run_dir) if (run_dir / STATE).exists() else None
+    return out
+
+
+def is_complete(logs: dict) -> bool:
+    """True when the run reached its ``total_steps`` (its ``state.json`` says so)."""
+    state = logs["state"]
+    return bool(state) and state["steps"] >= state["config"]["total_steps"]
+
+
+def find_runs(root: str | Path) -> dict[str, list[Path]]:
+    """``{"touch": [...], "no_touch": [...]}``: the run folders ``<arm>_seed<k>`` under ``root`` that hold an
+    ``episodes.csv``, sorted by seed."""
+    root = Path(root)
+    runs = {}
+    for arm in ARMS:
+        found = [p for p in root.glob(f"{arm}_seed*") if (p / EPISODES).exists()]
+        runs[arm] = sorted(found, key=lambda p: int(p.name.rsplit("seed", 1)[1]))
+    return runs
+
+
+def load_runs(checkpoints: str | Path) -> tuple[dict, dict]:
+    """``(results, cards)`` from a folder written by ``python -m tactile_tutorial reproduce``.
+
+    ``cards[arm][seed]`` is the run's model card plus ``"dir"`` (its folder). Raises ``FileNotFoundError``
+    naming what is missing (no ``results.json``, a seed of ``results["seeds"]`` without its run, card or
+    checkpoint) and ``ValueError`` when a checkpoint's sha256 differs from its card's (the file changed after
+    it was evaluated): nothing is skipped silently.
+    """
+    out = Path(checkpoints)
+    how = f"run `python -m tactile_tutorial reproduce --out {out}` (or `results --out {out}` if it holds runs)"
+    results_path = out / RESULTS_JSON
+    if not results_path.exists():
+        raise FileNotFoundError(f"{results_path} does not exist: {how}")
+    results = json.loads(results_path.read_text())
+    cards: dict = {arm: {} for arm in ARMS}
+    missing = []
+    for arm in ARMS:
+        for seed in results["seeds"]:
+            run = out / f"{arm}_seed{seed}"
+            for name in (BEST, MODEL_CARD):
+                if not (run / name).exists():
+                    missing.append(str(run / name))
+            if (run / MODEL_CARD).exists():
+                card = json.loads((run / MODEL_CARD).read_text())
+                card["dir"] = run
+                cards[arm][seed] = card
+    if missing:
+        raise FileNotFoundError(f"results.json lists seeds {results['seeds']} but these files are missing: "
+                                f"{missing}; {how}")
+    for arm in ARMS:
+        for seed, card in cards[arm].items():
+            if card["arm"] != arm or card["seed"] != seed:
+                raise ValueError(f"{card['dir']}/{MODEL_CARD} is for arm {card['arm']!r}, seed {card['seed']}, "
+                                 f"not {arm!r}, seed {seed}")
+            got = sha256(card["dir"] / card["checkpoint"])
+            if got != card["sha256"]:
+                raise ValueError(f"{card['dir'] / card['checkpoint']} has sha256 {got[:12]}... but its model card "
+                                 f"was evaluated on {card['sha256'][:12]}...: the checkpoint changed after "
+                                 f"evaluation; {how}")
+    return results, cards

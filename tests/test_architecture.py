@@ -1,0 +1,97 @@
+"""The house rules that code review alone would let slip: no module reads another object's private state,
+imports flow one way (no circle), and exercises/ holds checkers only."""
+import ast
+import json
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).parents[1]
+PACKAGE = ROOT / "tactile_tutorial"
+PRIVATE = re.compile(r"(?<![\w.])(?!self\b|cls\b)([A-Za-z_]\w*(?:\.\w+)*)\.(_[a-z]\w*)\b")
+
+
+def sources():
+    for path in sorted(PACKAGE.rglob("*.py")) + sorted((ROOT / "benchmarks").glob("*.py")):
+        yield str(path.relative_to(ROOT)), path.read_text()
+    for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        cells = json.loads(path.read_text())["cells"]
+        yield str(path.relative_to(ROOT)), "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
+
+
+def test_no_code_reads_another_objects_private_attributes():
+    offenders = []
+    for name, text in sources():
+        for line in text.splitlines():
+            code = line.split("#")[0]
+            if code.lstrip().startswith(("from ", "import ")):
+                continue  # importing a private module of the same package (exercises._check) is not state
+            for base, attribute in PRIVATE.findall(code):
+                if base.split(".")[0] in ("np", "mujoco", "os", "sys"):
+                    continue
+                offenders.append(f"{name}: {base}.{attribute}")
+    assert not offenders, offenders
+
+
+def module_imports():
+    graph = {}
+    for path in PACKAGE.rglob("*.py"):
+        module = ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+        targets = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("tactile_tutorial"):
+                for alias in node.names:
+                    sub = f"{node.module}.{alias.name}"
+                    targets.add(sub if (ROOT / (sub.replace(".", "/") + ".py")).exists() else node.module)
+            elif isinstance(node, ast.Import):
+                targets |= {a.name for a in node.names if a.name.startswith("tactile_tutorial")}
+        graph[module] = targets - {module}
+    return graph
+
+
+def test_imports_flow_one_way():
+    graph = module_imports()
+    graph.pop("tactile_tutorial")  # the package's face hands names on; it imports, nothing imports it back
+    cycles, state = [], {}
+
+    def visit(node, stack):
+        state[node] = "open"
+        for target in graph.get(node, ()):
+            if target == "tactile_tutorial":
+                continue
+            if state.get(target) == "open":
+                cycles.append(stack[stack.index(target):] + [target])
+            elif target not in state:
+                visit(target, stack + [target])
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    assert not cycles, cycles
+    # the layers the README names: the env below evaluation below training below the CLI
+    order = ["grasp_env", "evaluation", "training", "results", "cli"]
+    for low, high in zip(order, order[1:]):
+        assert f"tactile_tutorial.{low}" not in _reach(graph, f"tactile_tutorial.{low}") - {f"tactile_tutorial.{low}"}
+        assert f"tactile_tutorial.{high}" not in _reach(graph, f"tactile_tutorial.{low}"), (low, high)
+
+
+def _reach(graph, start):
+    seen, todo = set(), [start]
+    while todo:
+        node = todo.pop()
+        for target in graph.get(node, ()):
+            if target not in seen:
+                seen.add(target)
+                todo.append(target)
+    return seen
+
+
+def test_exercises_hold_checkers_only():
+    for path in (PACKAGE / "exercises").glob("*.py"):
+        tree = ast.parse(path.read_text())
+        classes = [n.name for n in tree.body if isinstance(n, ast.ClassDef)]
+        assert not classes, f"{path.name} defines {classes}: analysis code belongs in the library"
+        public = [n.name for n in tree.body if isinstance(n, ast.FunctionDef) and not n.name.startswith("_")]
+        for name in public:
+            assert name.startswith("check_") or name.endswith(("_reference", "_solution")) or name in (
+                "required_matrix", "mujoco_volume"), f"{path.name}: {name} is not a checker or a reference"

@@ -1,0 +1,37 @@
+"""The shipped runs still give their model cards' outcomes, episode for episode, on the current code: a
+sample per run and object (up to two of the failures the card lists, and a success)."""
+import json
+from pathlib import Path
+
+import pytest
+
+from tactile_tutorial import runs
+from tactile_tutorial.evaluation import evaluate, load_policy
+from tactile_tutorial.grasp_env import TactileGraspEnv
+
+SHIPPED = Path(__file__).parents[1] / "assets" / "checkpoints"
+RUNS = sorted(p.name for p in SHIPPED.glob("*_seed*") if p.is_dir())
+
+
+def sample(outcomes):
+    failures = [s for s, ok in enumerate(outcomes) if not ok][:2]
+    successes = [s for s, ok in enumerate(outcomes) if ok][:1]
+    return failures + successes
+
+
+@pytest.mark.parametrize("name", RUNS)
+def test_a_shipped_run_reproduces_its_model_card(name):
+    run = SHIPPED / name
+    card = json.loads((run / runs.MODEL_CARD).read_text())
+    assert runs.sha256(run / card["checkpoint"]) == card["sha256"]
+    config = card["config"]
+    env = TactileGraspEnv(object="all", touch=config["touch"], **config["env_kwargs"])
+    policy = load_policy(run / card["checkpoint"], env)
+    for obj, outcomes in card["evaluation"]["outcomes"].items():
+        for seed in sample(outcomes):
+            got = evaluate(policy, env, [obj], n_trials=1, seed=seed)[obj][0]
+            assert got == bool(outcomes[seed]), f"{name}, {obj}, seed {seed}: {got}, card says {outcomes[seed]}"
+
+
+def test_every_run_is_sampled():
+    assert len(RUNS) == 6
