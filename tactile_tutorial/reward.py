@@ -201,7 +201,7 @@ def fingertips_in_contact(forces: np.ndarray, threshold: float) -> int:
 def object_angle(quat: np.ndarray, start_quat: np.ndarray) -> float:
     """The angle (rad) between two unit quaternions: how far the object has turned from its start."""
     dot = abs(float(np.dot(quat, start_quat)))
-    return 2 * np.arccos(min(dot, 1.0))
+    return float(2 * np.arccos(min(dot, 1.0)))
 
 
 def action_rate(actions: np.ndarray) -> float:
