@@ -1,7 +1,7 @@
 """Command line: train one arm, evaluate a checkpoint, or reproduce the whole experiment.
 
     python -m tactile_tutorial train --touch on --seed 0 --steps 250000 --out runs/touch_seed0
-    python -m tactile_tutorial evaluate runs/touch_seed0/best.zip --trials 100
+    python -m tactile_tutorial evaluate runs/touch_seed0 --trials 100
     python -m tactile_tutorial reproduce --seeds 0 1 2 --steps 250000 --out assets/checkpoints
     python -m tactile_tutorial results --out assets/checkpoints     (re-evaluate and re-tabulate only)
 
@@ -324,8 +324,14 @@ def _check_env(config: TrainConfig) -> None:
 
 def cmd_train(args) -> None:
     config = config_from_args(args)
-    training.train(config, args.out, progress_bar=not args.no_progress)
+    training.train(config, args.out, progress_bar=not args.no_progress, overwrite=args.overwrite)
     print(f"trained {args.out}")
+
+
+def cmd_convert(args) -> None:
+    """Convert run folders of an older version (SB3 zips) into this version's checkpoints, in place."""
+    for run in args.runs:
+        print(f"converted {run}: {training.convert_run(run)}")
 
 
 def _one_thread() -> None:
@@ -337,24 +343,26 @@ def cmd_evaluate(args) -> None:
     from tactile_tutorial.evaluation import evaluate, load_policy, success_table
     from tactile_tutorial.grasp_env import TactileGraspEnv
 
-    checkpoint = Path(args.checkpoint)
-    if checkpoint.is_dir():  # a run folder: its best checkpoint
-        checkpoint = checkpoint / runs.BEST
+    checkpoint = runs.resolve_checkpoint(args.checkpoint)  # a run folder: its best checkpoint
     if not checkpoint.exists():
         raise FileNotFoundError(f"checkpoint {str(checkpoint)!r} does not exist")
+    run_dir = runs.run_of(checkpoint)
     try:
-        state = runs.read_state(checkpoint.parent)
+        state = runs.read_state(run_dir)
     except FileNotFoundError as exc:
         raise FileNotFoundError(f"{exc}. evaluate reads the run's arm and env arguments from its {runs.STATE}: "
-                                "give a checkpoint inside the folder `train` wrote (e.g. runs/touch_seed0/"
-                                f"{runs.BEST})") from None
+                                "give a run folder `train` wrote (e.g. runs/touch_seed0) or a checkpoint in its "
+                                f"{runs.CHECKPOINTS}/ folder") from None
     config = state["config"]
     if args.touch is not None and args.touch != config["touch"]:
-        _fail(f"--touch {'on' if args.touch else 'off'} disagrees with {checkpoint.parent / runs.STATE}, whose run "
+        _fail(f"--touch {'on' if args.touch else 'off'} disagrees with {run_dir / runs.STATE}, whose run "
               f"was trained with touch {'on' if config['touch'] else 'off'}")
     # the run's own env arguments (an ablation's phases, pads or rewards), so the checkpoint meets its own task
     env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **config.get("env_kwargs", {}))
-    model = load_policy(checkpoint, env)
+    card_path = run_dir / runs.MODEL_CARD  # a model card names the digest its checkpoint was evaluated with
+    card = json.loads(card_path.read_text()) if card_path.exists() else {}
+    expected = card.get("sha256") if run_dir / card.get("checkpoint", "") == checkpoint else None
+    model = load_policy(checkpoint, env, expected_digest=expected)
     _one_thread()
     table = success_table({"run": evaluate(model, env, OBJECT_NAMES, n_trials=args.trials)})["run"]
     for name, row in table.items():
@@ -391,6 +399,8 @@ def cmd_reproduce(args) -> None:
                "--seed", str(seed), "--steps", str(args.steps), "--out", str(run_dir), "--no-progress"]
         if ARM_TUNING[touch]:
             cmd += ["--train-kwargs", json.dumps(ARM_TUNING[touch])]
+        if args.overwrite:
+            cmd.append("--overwrite")
         while len(running) >= args.jobs:
             time.sleep(1)
             reap()
@@ -401,7 +411,7 @@ def cmd_reproduce(args) -> None:
         process.wait()
     reap()
     failed = [runs.run_name(*job) for job in jobs
-              if codes.get(job) != 0 or not (out / runs.run_name(*job) / runs.BEST).exists()]
+              if codes.get(job) != 0 or not (out / runs.run_name(*job) / runs.STATE).exists()]
     if failed:
         _fail(f"training failed for {failed}; see their .log files in {out}")
     args.train_time = time.time() - started
@@ -412,9 +422,9 @@ def cmd_results(args) -> None:
     """Evaluate every run in ``--out`` plus the scripted baselines and information bounds; write the table."""
     _one_thread()
     out = Path(args.out)
-    found = sorted(p for p in out.glob("*_seed*") if (p / runs.BEST).exists())
+    found = sorted(p for p in out.glob("*_seed*") if (p / runs.STATE).exists())
     if not found:
-        _fail(f"no trained runs (folders *_seed* with {runs.BEST}) in {out}")
+        _fail(f"no trained runs (folders *_seed* with a {runs.STATE}) in {out}")
     started = time.time()
     if args.jobs == 1:
         cards = [evaluate_run(run, args.trials) for run in found]
@@ -463,6 +473,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help=_help("total_steps", docs, fields["total_steps"][1]))
     p.add_argument("--out", required=True, help="run folder (resumed if it holds a checkpoint)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--overwrite", action="store_true", help="replace a finished, shipped or older run in --out "
+                   "(without it such a folder is refused; an interrupted run is always resumed)")
     p.add_argument("--env-kwargs", type=_json_object, default=None, metavar="JSON",
                    help=_help("env_kwargs", docs) + ' As JSON, e.g. \'{"hand_phases": ["probe", "release", '
                    '"recenter", "grasp", "lift"]}\', a pad \'{"hand": {"sensor": {"design": "taxel_pad", "rows": 3, '
@@ -474,13 +486,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("evaluate", help="evaluate a checkpoint on seeded trials per object")
-    p.add_argument("checkpoint", help=f"a checkpoint in a run folder (its {runs.STATE} gives the arm and the env "
-                   f"arguments), or the run folder itself ({runs.BEST})")
+    p.add_argument("checkpoint", help=f"a run folder (its best checkpoint; its {runs.STATE} gives the arm and the "
+                   f"env arguments), or a checkpoint folder in its {runs.CHECKPOINTS}/")
     p.add_argument("--trials", type=_int_at_least(1), default=100,
                    help="trials per object, on seeds 0..trials-1 (default: 100)")
     p.add_argument("--touch", type=_on_off, default=None, metavar="{on,off}",
                    help=f"on | off: checked against the run's {runs.STATE} (the arm is read from it)")
     p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("convert", help="convert run folders of an older version (SB3 .zip checkpoints) in place")
+    p.add_argument("runs", nargs="+", help="run folders holding best.zip (+ best_vecnormalize.pkl) from an older version; nothing in them "
+                   "is executed: only weights and allow-listed statistics are read")
+    p.set_defaults(func=cmd_convert)
 
     results_options = _results_options()
     p = sub.add_parser("reproduce", parents=[results_options],
@@ -489,6 +506,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="training seeds, each trains both arms (default: 0 1 2)")
     p.add_argument("--steps", type=_int_at_least(1), default=fields["total_steps"][1],
                    help=f"environment steps per run (default: {fields['total_steps'][1]})")
+    p.add_argument("--overwrite", action="store_true", help="retrain runs whose folders hold finished or shipped "
+                   "runs (without it those are refused; interrupted runs are resumed)")
     p.set_defaults(func=cmd_reproduce)
     p = sub.add_parser("results", parents=[results_options],
                        help="evaluate every run in a folder, with baselines; write the table")

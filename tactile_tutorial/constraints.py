@@ -35,6 +35,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from tactile_tutorial.checks import check_array, check_flag, check_model_data, check_number
+from tactile_tutorial.pads import check_solimp, check_solref, check_timestep
+
 
 def impedance(r, solimp) -> np.ndarray:
     """MuJoCo's impedance ``d(r)`` for penetration ``r`` (m), from ``solimp = (dmin, dmax, width, mid, power)``.
@@ -42,8 +45,9 @@ def impedance(r, solimp) -> np.ndarray:
     ``d`` rises from ``dmin`` at zero penetration to ``dmax`` at ``|r| >= width`` along a sigmoid made of two
     power curves that meet at ``midpoint``.
     """
+    check_solimp("impedance: solimp", solimp, rising=False)
     dmin, dmax, width, mid, power = solimp
-    x = np.clip(np.abs(np.asarray(r, dtype=float)) / width, 0.0, 1.0)
+    x = np.clip(np.abs(check_array("impedance: r", r, what="penetrations (m)")) / width, 0.0, 1.0)
     if power == 1:
         y = x
     else:
@@ -63,6 +67,10 @@ def solref_to_bk(solref, solimp, r, timestep: float, refsafe: bool = True) -> tu
       is raised to at least ``2 * timestep``: a spring faster than the integrator can follow would explode.
     - Negative ``solref = (-stiffness, -damping)``: ``b = damping / dmax``, ``k = d stiffness / dmax^2``.
     """
+    check_number("solref_to_bk: r", r)
+    check_timestep("solref_to_bk: timestep", timestep)
+    check_flag("solref_to_bk: refsafe", refsafe)
+    check_solref("solref_to_bk: solref", solref)
     d = float(impedance(r, solimp))
     dmax = solimp[1]
     if solref[0] > 0:
@@ -121,7 +129,12 @@ class ConstraintDynamics:
         ``d`` replaces the impedance in the equation (e.g. ``exact_impedance(model, data)``); ``b`` and ``k``
         stay MuJoCo's, so ``a_ref = -b v - k r`` is unchanged.
         """
-        d = self.d if d is None else np.asarray(d, dtype=float)
+        if d is not None:
+            d = check_array("relative_residual: d", d, what="impedances")
+            if d.shape not in ((), self.d.shape):
+                raise ValueError(f"relative_residual: d of shape {d.shape} is invalid: allowed: one impedance or "
+                                 f"one per row, shape {self.d.shape}")
+        d = self.d if d is None else d
         lhs = self.a1 + d * (self.b * self.v + self.k * self.r)
         rhs = (1 - d) * self.a0
         scale = np.maximum(np.maximum(np.abs(self.a1), np.abs(self.a0)), 1e-12)
@@ -134,6 +147,7 @@ def constraint_dynamics(model: mujoco.MjModel, data: mujoco.MjData) -> Constrain
     Call after ``mujoco.mj_forward`` (or a step followed by ``mj_forward``), so ``qacc`` and the ``efc_*``
     arrays describe the same state. Works with dense and sparse Jacobians.
     """
+    check_model_data("constraint_dynamics", model, data)
     n = data.nefc
     a1 = np.zeros(n)
     a0 = np.zeros(n)
@@ -160,6 +174,7 @@ def constraint_dynamics(model: mujoco.MjModel, data: mujoco.MjData) -> Constrain
 
 def constraint_jacobian(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     """The constraint Jacobian ``J`` as a dense ``(nefc, nv)`` array, for dense and sparse models alike."""
+    check_model_data("constraint_jacobian", model, data)
     n, nv = data.nefc, model.nv
     jac = np.zeros((n, nv))
     if n:
@@ -178,6 +193,7 @@ def inverse_inertia(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
 
     Uses MuJoCo's factorised mass matrix (``mj_solveM``), so call it after ``mj_forward``.
     """
+    check_model_data("inverse_inertia", model, data)
     jac = constraint_jacobian(model, data)
     if not jac.size:
         return np.zeros((data.nefc, data.nefc))
@@ -192,6 +208,7 @@ def exact_impedance(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     For a row decoupled from the others, ``a1 = (1 - d_eff) a0 + d_eff a_ref`` holds exactly; ``d_eff``
     equals MuJoCo's ``d`` only where ``efc_diagA`` equals the exact ``A_ii``.
     """
+    check_model_data("exact_impedance", model, data)
     diag = np.diag(inverse_inertia(model, data))
     return diag / (diag + np.array(data.efc_R[: data.nefc]))
 
@@ -201,6 +218,7 @@ def force_residual(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
 
     This is what the constraint force does, exactly, for coupled rows too.
     """
+    check_model_data("force_residual", model, data)
     cd = constraint_dynamics(model, data)
     predicted = cd.a0 + inverse_inertia(model, data) @ cd.force
     scale = np.maximum(np.maximum(np.abs(cd.a1), np.abs(cd.a0)), 1e-12)

@@ -13,7 +13,9 @@ import numpy as np
 
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.rollout import as_policy, rollout
-from tactile_tutorial.runs import stats_path
+from tactile_tutorial.checks import check_number
+from tactile_tutorial.extras import require
+from tactile_tutorial.runs import resolve_checkpoint
 from tactile_tutorial.statistics import wilson_interval
 
 PAPER_TABLE = {
@@ -27,6 +29,11 @@ def evaluate(policy, env: TactileGraspEnv, objects, n_trials: int = 100, seed: i
              stagger: int = 0) -> dict[str, list[bool]]:
     """Success of ``policy`` per object on seeds ``seed .. seed + n_trials - 1`` (object i's shifted by
     ``i * stagger``: validation uses it, so its objects do not share pose errors)."""
+    if isinstance(objects, str) or not isinstance(objects, (list, tuple)):
+        raise ValueError(f"objects={objects!r} is invalid: allowed: a list of object names, e.g. ['sphere']")
+    check_number("n_trials", n_trials, low=1, integer=True)
+    check_number("seed", seed, low=0, integer=True)
+    check_number("stagger", stagger, low=0, integer=True)
     policy = as_policy(policy)
     return {name: [bool(rollout(env, policy, s, {"object": name})["info"]["is_success"])
                    for s in range(seed + i * stagger, seed + i * stagger + n_trials)]
@@ -53,16 +60,17 @@ def success_table(results: dict[str, dict[str, list[bool]]]) -> dict[str, dict[s
 
 
 class LearnedPolicy:
-    """A trained SB3 model plus the observation statistics it was trained with, as a policy on raw env
-    observations: ``policy(obs, env) -> action`` (deterministic)."""
+    """A trained SB3 policy plus the observation statistics it was trained with (a ``checkpoints.Normalization``
+    or None), as a policy on raw env observations: ``policy(obs, env) -> action`` (deterministic)."""
 
-    def __init__(self, model, vecnorm=None):
-        self.model, self.vecnorm = model, vecnorm
+    def __init__(self, model, normalization=None):
+        self.model = model
+        self.normalization = normalization if normalization is not None and normalization.norm_obs else None
         self.observation_space = model.observation_space
 
     def predict(self, obs, deterministic=True):
-        if self.vecnorm is not None and self.vecnorm.norm_obs:
-            obs = self.vecnorm.normalize_obs(obs)
+        if self.normalization is not None:
+            obs = self.normalization.normalize_obs(obs)
         return self.model.predict(obs, deterministic=deterministic)
 
     def __call__(self, obs, env=None):
@@ -73,20 +81,27 @@ class ObservationMismatch(ValueError):
     """A checkpoint was loaded into an env whose observation it was not trained on."""
 
 
-def load_policy(checkpoint: str | Path, env: TactileGraspEnv) -> LearnedPolicy:
-    """Load an SB3 PPO checkpoint for ``env``; a wrong arm raises ``ObservationMismatch`` naming both shapes.
+def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: str | None = None) -> LearnedPolicy:
+    """A trained policy for ``env`` from a checkpoint folder (or a run folder: its best checkpoint).
 
-    If the run normalised its observations, the policy applies the saved statistics, so it takes the env's
-    raw observations either way.
+    Safe by construction: the checkpoint's files are checked against its manifest (and the manifest against
+    ``expected_digest``, a model card's ``sha256``, when given) before anything is read; the policy is rebuilt
+    from the run's config and only its weights are loaded (``torch.load(weights_only=True)``); the
+    normalisation statistics are arrays (``np.load(allow_pickle=False)``). Nothing is unpickled, so a file from
+    someone else cannot run code. A wrong arm raises ``ObservationMismatch`` naming both shapes.
     """
-    from tactile_tutorial.extras import require
+    from tactile_tutorial import checkpoints
 
-    PPO = require("stable_baselines3", purpose="loading a trained policy").PPO
-    path = Path(checkpoint)
-    if not path.exists():
-        raise FileNotFoundError(f"checkpoint={str(path)!r} does not exist")
-    model = PPO.load(path, device="cpu")
-    want, got = model.observation_space.shape, env.observation_space.shape
+    sb3 = require("stable_baselines3", purpose="loading a trained policy")
+    gym_spaces = require("gymnasium").spaces
+    path = resolve_checkpoint(checkpoint)
+    if path.suffix == ".zip":
+        raise checkpoints.CheckpointError(
+            f"checkpoint={str(path)!r} is an SB3 .zip, which unpickles code on load: tactile_tutorial no longer reads "
+            "them; convert a run you trust with `python -m tactile_tutorial convert RUN_FOLDER`")
+    saved = checkpoints.read(path, expected_digest)
+    manifest = saved["manifest"]
+    want, got = tuple(manifest["observation_shape"]), env.observation_space.shape
     if want != got:
         shared = env.unwrapped.observation_spec.size_without_touch()
         arm = "no-touch" if want == (shared,) else "touch"  # both arms observe `shared`; touch adds to it
@@ -94,11 +109,15 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv) -> LearnedPolicy:
             f"checkpoint {path.name} expects observations of shape {want} ({arm} arm) but the env gives "
             f"{got} (touch={env.unwrapped.touch}); load it into TactileGraspEnv(touch={arm == 'touch'}) with the "
             "same pads and stride, or pick the other arm's checkpoint")
-    stats = stats_path(path)  # a run trained on normalised observations saved their statistics beside it
-    vecnorm = None
-    if stats.exists():
-        import pickle
-
-        with open(stats, "rb") as f:
-            vecnorm = pickle.load(f)
-    return LearnedPolicy(model, vecnorm if vecnorm is not None and vecnorm.norm_obs else None)
+    config = manifest["config"]
+    policy = sb3.common.policies.ActorCriticPolicy(
+        gym_spaces.Box(-np.inf, np.inf, want, np.float32), gym_spaces.Box(-1.0, 1.0, tuple(manifest["action_shape"]),
+                                                                          np.float32),
+        lambda _: 0.0, net_arch=list(config["net_arch"]), log_std_init=config["log_std_init"])
+    try:
+        policy.load_state_dict(saved["policy"])
+    except RuntimeError as exc:
+        raise checkpoints.CheckpointError(f"{path / checkpoints.POLICY} does not fit the policy its manifest "
+                                          f"describes ({exc})") from None
+    policy.set_training_mode(False)
+    return LearnedPolicy(policy, saved["normalization"])

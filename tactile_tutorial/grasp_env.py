@@ -12,7 +12,7 @@ import numpy as np
 from gymnasium import spaces
 
 from tactile_tutorial import observation
-from tactile_tutorial.checks import check_number, check_vector
+from tactile_tutorial.checks import check_flag, check_number, check_vector, shown
 from tactile_tutorial.hand import HandConfig
 from tactile_tutorial.noise import PoseNoise
 from tactile_tutorial.objects import SHAPES, object_names
@@ -24,8 +24,13 @@ from tactile_tutorial.sensors import TactileFeatures
 TOUCH_ONLY = observation.TOUCH_ONLY
 FALLING_SPEED = 0.2
 """an object sinking faster than this (m/s) at the last step is falling, not held."""
+_SNAPSHOT = ("estimate", "estimate_error", "planned", "hand_correction", "finger_correction", "object_start",
+             "object_start_quat")
+"""the episode's own arrays that ``get_state`` keeps beside the physics, the step, the held slices and the RNG."""
 FINGER_CORRECTION_LIMIT = 0.5
 """the policy's accumulated finger corrections stay within +/- this (rad)."""
+RESET_OPTIONS = ("object", "pose_error")
+"""the keys ``reset(options=...)`` reads: the object by name, and a forced pose error (x, y, z, yaw)."""
 
 
 class TactileGraspEnv(gym.Env):
@@ -129,8 +134,8 @@ class TactileGraspEnv(gym.Env):
                  hand=None):
         self.objects = object_names(object)
         for name, flag in (("touch", touch), ("hold_joints", hold_joints)):
-            if not isinstance(flag, (bool, np.bool_)):
-                raise ValueError(f"{name}={flag!r} is invalid: allowed: True or False")
+            check_flag(name, flag)
+        check_number("tactile_stride", tactile_stride, low=1, integer=True)
         check_number("probe_gain", probe_gain, low=0, low_open=True, high=1)
         check_number("frame_skip", frame_skip, low=1, integer=True)
         for name, value in (("max_hand_step", max_hand_step), ("max_yaw_step", max_yaw_step),
@@ -164,6 +169,7 @@ class TactileGraspEnv(gym.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, (self.observation_spec.size,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (len(self._action_scale),), np.float32)
         self._renderer = None
+        self._physics_failed = False  # the episode ended early on a physics error
 
     # ------------------------------------------------------------------------------ read-only accessors
     model = property(lambda self: self.physics.model, doc="the current object's compiled MjModel")
@@ -209,11 +215,21 @@ class TactileGraspEnv(gym.Env):
 
     # -------------------------------------------------------------------------------------------- episode
     def reset(self, *, seed=None, options=None):
+        if seed is not None and (not isinstance(seed, int) or seed < 0):
+            raise ValueError(f"seed={shown(seed)} is invalid: allowed: None or a Python integer >= 0")
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options={shown(options)} is invalid: allowed: None or a dict with keys "
+                             f"{list(RESET_OPTIONS)}")
+        unknown = sorted(map(str, set(options or {}) - set(RESET_OPTIONS)))
+        if unknown:
+            raise ValueError(f"options={shown(options)} is invalid: unknown keys {unknown}; allowed: "
+                             f"{list(RESET_OPTIONS)}")
+        chosen = (options or {}).get("object")
+        if chosen is not None and not (isinstance(chosen, str) and chosen in self._scenes):
+            raise ValueError(f"options['object']={shown(chosen)} is invalid: allowed: {self.objects}")
         super().reset(seed=seed)
         rng, options = self.np_random, dict(options or {})
         self.object_name = options.get("object") or self.objects[rng.integers(len(self.objects))]
-        if self.object_name not in self._scenes:
-            raise ValueError(f"options['object']={self.object_name!r} is invalid: allowed: {self.objects}")
         self.physics, shape = self._scenes[self.object_name], self.object_shape
         period = shape.yaw_period
         true_xy = rng.uniform(-self.workspace, self.workspace, 2)
@@ -232,7 +248,7 @@ class TactileGraspEnv(gym.Env):
         self.physics.reset(true_xy, true_yaw, self._planned)
         self._hand_correction, self._finger_correction = np.zeros(4), np.zeros(2 * len(self.hand_config.fingers))
         self._object_start, self._object_start_quat = self.physics.object_position(), self.physics.object_quat()
-        self._step, self._warnings = 0, self.physics.warnings()
+        self._step, self._warnings, self._physics_failed = 0, self.physics.warnings(), False
         self.observation_spec.reset()
         forces = self.pad_forces()
         return self.observation_spec.build(self, forces), self._info(forces)
@@ -278,6 +294,7 @@ class TactileGraspEnv(gym.Env):
         terms = self.reward_config.weigh(raw)
         if physics_error:
             terms = {k: 0.0 for k in terms}
+            self._physics_failed = True
         info = self._info(forces, terms=terms, raw=raw, physics_error=physics_error, is_success=success)
         info["phase"] = phase  # the phase of the step just taken (reset reports the first one)
         return (self.observation_spec.build(self, forces), float(sum(terms.values())),
@@ -288,6 +305,9 @@ class TactileGraspEnv(gym.Env):
             raise RuntimeError("step() before reset(): call env.reset(seed=...) first")
         if self._step >= self.schedule.total:
             raise RuntimeError(f"step() after the episode ended ({self.schedule.total} steps): call env.reset()")
+        if self._physics_failed and (self.physics.warnings() > self._warnings or not self.physics.is_finite()):
+            raise RuntimeError(f"step() after the episode ended (a physics error at step {self._step}): call "
+                               "env.reset()")
         try:
             action = np.asarray(action, dtype=float)
         except (TypeError, ValueError):
@@ -305,19 +325,43 @@ class TactileGraspEnv(gym.Env):
                 "object_height": self.object_height(), "fingertips_in_contact": self.fingertips_in_contact(forces),
                 "pose_error": self._estimate_error.copy()}
 
+    # ---------------------------------------------------------------------------------------- snapshots
+    def get_state(self) -> dict:
+        """Everything the rest of the episode depends on, as JSON-ready lists (a run's checkpoint keeps one per
+        training env, so a resumed run continues mid-episode exactly as an uninterrupted one)."""
+        if self._step is None:
+            return {"started": False, "rng": self.np_random.bit_generator.state}
+        p = self.physics
+        return {"started": True, "rng": self.np_random.bit_generator.state, "object": self.object_name,
+                "physics": p.get_state().tolist(), "step": self._step, "held": {k: v.tolist() for k, v in
+                                                                                self.observation_spec.held.items()},
+                **{k: getattr(self, "_" + k).tolist() for k in _SNAPSHOT}}
+
+    def set_state(self, state: dict) -> None:
+        """Continue from ``get_state()``'s dict (of an env built with the same arguments)."""
+        self.np_random.bit_generator.state = state["rng"]
+        if not state["started"]:
+            return
+        if state["object"] not in self._scenes:
+            raise ValueError(f"state['object']={state['object']!r} is invalid: allowed: {self.objects}")
+        self.object_name, self.physics = state["object"], self._scenes[state["object"]]
+        self.physics.set_state(np.asarray(state["physics"]))
+        for k in _SNAPSHOT:
+            setattr(self, "_" + k, np.asarray(state[k], dtype=float))
+        self._step, self._warnings = int(state["step"]), self.physics.warnings()
+        self.observation_spec.held = {k: np.asarray(v, dtype=float) for k, v in state["held"].items()}
+
     # ------------------------------------------------------------------------------------------ rendering
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        import mujoco
-
-        from tactile_tutorial.rendering import color_taxels
+        from tactile_tutorial.rendering import color_taxels, make_renderer
 
         for reader in self.physics.readers:
             color_taxels(self.model, self.data, reader.taxels, full_scale=3.0)
         if self._renderer is None or self._renderer_model is not self.model:
             self.close()
-            self._renderer, self._renderer_model = mujoco.Renderer(self.model, 360, 480), self.model
+            self._renderer, self._renderer_model = make_renderer(self.model, 360, 480), self.model
         self._renderer.update_scene(self.data, camera="front")
         return self._renderer.render()
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from tactile_tutorial.checks import check_number
+from tactile_tutorial.checks import check_instance, check_number, check_vector, shown
 from tactile_tutorial.pads import configure_for_taxels
 from tactile_tutorial.sensors import TaxelPad, sensor_from_dict
 
@@ -66,8 +66,9 @@ class FingerConfig:
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name.isidentifier():
             raise ValueError(f"FingerConfig.name={self.name!r} is invalid: allowed: an identifier")
-        if self.side not in (-1, 1):
-            raise ValueError(f"FingerConfig.side={self.side!r} is invalid: allowed: +1 or -1")
+        if isinstance(self.side, (bool, np.bool_)) or not isinstance(self.side, (int, float, np.number)) \
+                or self.side not in (-1, 1):
+            raise ValueError(f"FingerConfig.side={shown(self.side)} is invalid: allowed: +1 or -1")
         check_number("FingerConfig.x", self.x)
         check_number("FingerConfig.gain_scale", self.gain_scale, low=0, low_open=True)
 
@@ -107,7 +108,10 @@ class HandConfig:
         if not hasattr(self.sensor, "build") or not hasattr(self.sensor, "reader"):
             raise ValueError(f"HandConfig.sensor={self.sensor!r} is invalid: allowed: a sensor design "
                              "(tactile_tutorial.sensors) or a dict for sensor_from_dict")
-        fingers = tuple(FingerConfig(**f) if isinstance(f, dict) else f for f in self.fingers)
+        if isinstance(self.fingers, (str, dict)) or not isinstance(self.fingers, (tuple, list)):
+            raise ValueError(f"HandConfig.fingers={shown(self.fingers)} is invalid: allowed: one or more FingerConfig "
+                             "with distinct names")
+        fingers = tuple(_finger(i, f) for i, f in enumerate(self.fingers))
         names = [getattr(f, "name", None) for f in fingers]
         if not fingers or not all(isinstance(f, FingerConfig) for f in fingers) or len(set(names)) != len(names):
             raise ValueError(f"HandConfig.fingers={self.fingers!r} is invalid: allowed: one or more FingerConfig "
@@ -148,6 +152,20 @@ class HandConfig:
         if unknown is None or unknown:
             raise ValueError(f"hand={value!r} is invalid: allowed: a HandConfig or a dict of its fields {allowed}")
         return cls(**{k: tuple(v) if isinstance(v, list) and k != "fingers" else v for k, v in value.items()})
+
+
+def _finger(index: int, value):
+    """``HandConfig.fingers[index]``: a FingerConfig, or a dict of its fields (JSON)."""
+    if not isinstance(value, dict):
+        return value
+    allowed = [f.name for f in dataclasses.fields(FingerConfig)]
+    required = [f.name for f in dataclasses.fields(FingerConfig) if f.default is dataclasses.MISSING]
+    unknown, missing = sorted(set(value) - set(allowed)), [k for k in required if k not in value]
+    if unknown or missing:
+        problem = f"unknown fields {unknown}" if unknown else f"missing fields {missing}"
+        raise ValueError(f"HandConfig.fingers[{index}]={shown(value)} is invalid: {problem}; allowed: the "
+                         f"FingerConfig fields {allowed} ({required} required)")
+    return FingerConfig(**value)
 
 
 def _add_finger(spec, palm, cfg: HandConfig, f: FingerConfig):
@@ -195,6 +213,11 @@ def _add_finger(spec, palm, cfg: HandConfig, f: FingerConfig):
 
 def add_hand(spec: mujoco.MjSpec, cfg: HandConfig = HandConfig(), pos=(0.0, 0.0, 0.15)) -> mujoco.MjsBody:
     """Add the wrist stage and the hand to ``spec``; the palm's underside centre starts at ``pos``."""
+    check_instance("add_hand: spec", spec, mujoco.MjSpec, "a mujoco.MjSpec")
+    check_instance("add_hand: cfg", cfg, HandConfig, "a HandConfig (HandConfig.from_dict for a dict)")
+    if spec.body("hand") is not None:
+        raise ValueError("add_hand: spec already has a hand (a body named 'hand'); allowed: one hand per spec")
+    pos = tuple(check_vector("add_hand: pos", pos, 3))
     stage = spec.worldbody.add_body(name="hand", pos=list(pos), gravcomp=1.0)
     for name, axis in (("hand_x", [1, 0, 0]), ("hand_y", [0, 1, 0]), ("hand_z", [0, 0, 1])):
         stage.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis, damping=70.0, armature=0.1)
@@ -215,6 +238,7 @@ def add_hand(spec: mujoco.MjSpec, cfg: HandConfig = HandConfig(), pos=(0.0, 0.0,
 
 def hand_scene(cfg: HandConfig = HandConfig(), timestep: float = 0.002) -> mujoco.MjSpec:
     """A table (top at z = 0), light, cameras and the hand above the table's centre. Add an object next."""
+    check_instance("hand_scene: cfg", cfg, HandConfig, "a HandConfig (HandConfig.from_dict for a dict)")
     spec = configure_for_taxels(mujoco.MjSpec(), timestep=timestep)
     spec.modelname = "tactile_hand"
     world = spec.worldbody

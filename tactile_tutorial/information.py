@@ -12,9 +12,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tactile_tutorial.checks import check_array, check_choice, check_flag, check_instance, check_number, shown
 from tactile_tutorial.evaluation import success_rates
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.rollout import rollout
+
+
+MIN_FIT = 5
+"""``information_bound`` fits on at least this many episodes: the knn model averages 5 neighbours, and fewer
+episodes than that would predict their mean whatever the observation."""
 
 
 def zero_policy(obs, env) -> np.ndarray:
@@ -29,6 +35,11 @@ def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0,
     acted. ``lag`` > 0 takes the observation that many (uncorrected) steps later instead: does what the
     observation says about the error fade while a memoryless policy acts? Returns ``(X, Y, objects)``.
     """
+    check_instance("decision_point_dataset: env", env, TactileGraspEnv, "a TactileGraspEnv")
+    check_number("decision_point_dataset: n_episodes", n_episodes, low=1, integer=True)
+    check_number("decision_point_dataset: seed", seed, low=0, integer=True)
+    longest = env.schedule.total - env.schedule.start("recenter")
+    check_number("decision_point_dataset: lag", lag, low=0, high=longest, integer=True)
     X, Y, names = [], [], []
     for episode in range(n_episodes):
         done = rollout(env, zero_policy, seed + episode, stop_at=env.schedule.start("recenter") + lag)
@@ -52,12 +63,15 @@ class RidgeModel:
 
     @classmethod
     def fit(cls, X: np.ndarray, Y: np.ndarray, ridge: float = 1.0) -> "RidgeModel":
+        X, Y = check_xy("RidgeModel.fit", X, Y)
+        check_number("RidgeModel.fit: ridge", ridge, low=0, low_open=True)
         mean, scale = X.mean(axis=0), X.std(axis=0) + 1e-9
         F = cls.features((X - mean) / scale)
         weights = np.linalg.solve(F.T @ F + ridge * np.eye(F.shape[1]), F.T @ Y)
         return cls(mean, scale, weights)
 
     def predict(self, X: np.ndarray) -> np.ndarray:
+        X = check_width("RidgeModel.predict", X, len(self.mean))
         z = np.clip((np.atleast_2d(X) - self.mean) / self.scale, -10, 10)
         return self.features(z) @ self.weights
 
@@ -81,7 +95,12 @@ class NearestNeighbours:
 
     @classmethod
     def fit(cls, X: np.ndarray, Y: np.ndarray, columns: np.ndarray | None = None, k: int = 5):
+        X, Y = check_xy("NearestNeighbours.fit", X, Y)
+        check_number("NearestNeighbours.fit: k", k, low=1, high=len(X), integer=True)
         columns = np.arange(X.shape[1]) if columns is None else np.asarray(columns)
+        if columns.ndim != 1 or columns.dtype.kind not in "iu" or (columns < 0).any() or (columns >= X.shape[1]).any():
+            raise ValueError(f"NearestNeighbours.fit: columns={shown(columns)} is invalid: allowed: indices of X's "
+                             f"{X.shape[1]} columns")
         Z = X[:, columns]
         mean, scale = Z.mean(axis=0), Z.std(axis=0)
         keep = scale > 1e-9  # constant features (the phase at the decision point) carry nothing
@@ -89,10 +108,30 @@ class NearestNeighbours:
         return cls((X[:, columns] - mean) / scale, np.asarray(Y), mean, scale, columns, k)
 
     def predict(self, X: np.ndarray) -> np.ndarray:
+        if self.columns.size:
+            check_width("NearestNeighbours.predict", X, int(self.columns.max()) + 1, at_least=True)
         Z = (np.atleast_2d(X)[:, self.columns] - self.mean) / self.scale
         distances = ((Z[:, None, :] - self.X[None]) ** 2).sum(axis=-1)
         nearest = np.argsort(distances, axis=1)[:, :self.k]
         return self.Y[nearest].mean(axis=1)
+
+
+def check_xy(where: str, X, Y) -> tuple[np.ndarray, np.ndarray]:
+    """``X`` (n, features) and ``Y`` (n, outputs), finite, the same n >= 2 rows."""
+    X, Y = check_array(f"{where}: X", X, ndim=2), check_array(f"{where}: Y", Y, ndim=2)
+    if len(X) != len(Y) or len(X) < 2:
+        raise ValueError(f"{where}: X of shape {X.shape} and Y of shape {Y.shape} are invalid: allowed: the same "
+                         "number of rows, at least 2")
+    return X, Y
+
+
+def check_width(where: str, X, width: int, at_least: bool = False) -> np.ndarray:
+    """``X``: one observation or rows of them, ``width`` numbers each (at least ``width`` if ``at_least``)."""
+    X = np.atleast_2d(check_array(f"{where}: X", X))
+    if X.ndim != 2 or (X.shape[1] < width if at_least else X.shape[1] != width):
+        raise ValueError(f"{where}: X of shape {X.shape} is invalid: allowed: observations of {width} numbers "
+                         "(the width the model was fitted on)")
+    return X
 
 
 def informative_columns(env: TactileGraspEnv) -> np.ndarray:
@@ -103,6 +142,10 @@ def informative_columns(env: TactileGraspEnv) -> np.ndarray:
 
 def r_squared(Y: np.ndarray, prediction: np.ndarray) -> np.ndarray:
     """Per output column: 1 - residual variance / variance."""
+    Y, prediction = check_array("r_squared: Y", Y), check_array("r_squared: prediction", prediction)
+    if Y.shape != prediction.shape or Y.ndim != 2 or len(Y) < 2:
+        raise ValueError(f"r_squared: Y of shape {Y.shape} and prediction of shape {prediction.shape} are invalid: "
+                         "allowed: the same (n >= 2, outputs) shape")
     return 1 - ((Y - prediction) ** 2).mean(axis=0) / Y.var(axis=0)
 
 
@@ -110,6 +153,9 @@ class RecenterController:
     """Re-centre the hand on a model's prediction during the recenter phase; no other correction."""
 
     def __init__(self, model: RidgeModel):
+        if not callable(getattr(model, "predict", None)):
+            raise TypeError(f"RecenterController: model={shown(model)} is invalid: allowed: a fitted model with "
+                            "predict(X) (RidgeModel, NearestNeighbours)")
         self.model = model
         self._target = None
 
@@ -133,8 +179,11 @@ def information_bound(touch: bool, n_fit: int = 600, n_eval: int = 100, seed: in
     The fitting seeds are disjoint from the evaluation seeds ``seed .. seed + n_eval - 1`` used everywhere
     else.
     """
-    if model not in ("knn", "ridge"):
-        raise ValueError(f"model={model!r} is invalid: allowed: 'knn' or 'ridge'")
+    check_choice("information_bound: model", model, ("knn", "ridge"))
+    check_flag("information_bound: touch", touch)
+    check_number("information_bound: n_fit", n_fit, low=MIN_FIT, integer=True)
+    check_number("information_bound: n_eval", n_eval, low=1, integer=True)
+    check_number("information_bound: seed", seed, low=0, integer=True)
     env = TactileGraspEnv(touch=touch, **env_kwargs)
     X, Y, _ = decision_point_dataset(env, n_fit, seed=seed + 10**6)
     model = NearestNeighbours.fit(X, Y, informative_columns(env)) if model == "knn" else RidgeModel.fit(X, Y)

@@ -7,10 +7,31 @@ from __future__ import annotations
 
 import numpy as np
 
+from tactile_tutorial.checks import check_array, check_number, shown
+
+
+def check_series(where: str, steps, values, names=("steps", "values")) -> tuple[np.ndarray, np.ndarray]:
+    """``steps`` (env steps, >= 0, non-decreasing) and ``values`` logged at them: 1-D, the same length."""
+    steps = check_array(f"{where}: {names[0]}", steps, ndim=1, low=0, what="env steps")
+    values = np.asarray(values, dtype=float) if not isinstance(values, str) else None
+    if values is None or values.ndim != 1 or len(values) != len(steps):
+        raise ValueError(f"{where}: {names[0]} ({len(steps)}) and {names[1]} "
+                         f"({'not numbers' if values is None else values.shape}) are invalid: allowed: two 1-D "
+                         "arrays of the same length")
+    if len(steps) and (np.diff(steps) < 0).any():
+        raise ValueError(f"{where}: {names[0]} are invalid: allowed: non-decreasing env steps (as logged)")
+    return steps, values
+
 
 def binned(steps, values, width: int = 4096, until: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Mean of ``values`` in bins of ``width`` env steps (by default one PPO update of the shipped config,
     8 envs x 512 steps); returns the bin centres and the means (NaN for an empty bin), up to ``until``."""
+    check_number("binned: width", width, low=1, integer=True)
+    check_series("binned", steps, values)
+    if not len(steps):
+        raise ValueError("binned: steps=[] is invalid: allowed: at least one logged step")
+    if until is not None:
+        check_number("binned: until", until, low=1)
     steps, values = np.asarray(steps), np.asarray(values, dtype=float)
     until = int(steps.max()) if until is None else int(until)
     n = max(until // width, 1)
@@ -25,7 +46,14 @@ def binned(steps, values, width: int = 4096, until: int | None = None) -> tuple[
 
 def moving_average(x, n: int) -> np.ndarray:
     """Centred moving average over ``n`` points (shorter windows at the ends), NaN-aware; same length as x."""
-    x = np.asarray(x, dtype=float)
+    check_number("moving_average: n", n, low=1, integer=True)
+    try:
+        x = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        x = None
+    if x is None or x.ndim != 1:
+        raise ValueError(f"moving_average: x of {'non-numbers' if x is None else f'shape {x.shape}'} is invalid: "
+                         "allowed: a 1-D array of numbers (NaN allowed)")
     ok = np.isfinite(x)
     kernel = np.ones(n)
     num = np.convolve(np.where(ok, x, 0.0), kernel, mode="same")
@@ -37,6 +65,9 @@ def moving_average(x, n: int) -> np.ndarray:
 def seed_curves(runs: list[dict], column: str = "return", width: int = 4096, source: str = "episodes"):
     """Each run's binned ``column`` on a common grid up to the longest run (NaN where a shorter run, e.g. one
     still training, has no data): ``(grid, (n_runs, n_bins))``."""
+    if not isinstance(runs, (list, tuple)) or not runs:
+        raise ValueError(f"seed_curves: runs={shown(runs)} is invalid: allowed: a non-empty list of runs "
+                         "(runs.load_logs)")
     until = max(int(r[source]["step"].max()) for r in runs)
     curves = [binned(r[source]["step"], r[source][column], width, until)[1] for r in runs]
     grid = binned(runs[0][source]["step"], runs[0][source][column], width, until)[0]
@@ -76,6 +107,14 @@ def locate_phases(steps, returns, smooth: int = 200, low: float = 0.1, high: flo
     ``fastest``, ``start``, ``end``, ``rise``, ``noise`` (steps in env steps, returns in reward units), and
     the smoothed curve ``S``, ``R``.
     """
+    check_number("locate_phases: smooth", smooth, low=1, integer=True)
+    check_number("locate_phases: low", low, low=0, high=1)
+    check_number("locate_phases: high", high, low=0, high=1)
+    if not low < high:
+        raise ValueError(f"locate_phases: low={low!r}, high={high!r} are invalid: allowed: 0 <= low < high <= 1")
+    check_number("locate_phases: min_rise", min_rise, low=0)
+    check_number("locate_phases: end_fraction", end_fraction, low=0, low_open=True, high=1)
+    check_series("locate_phases", steps, returns, ("steps", "returns"))
     steps, returns = np.asarray(steps), np.asarray(returns, dtype=float)
     if len(returns) < 2 * smooth:
         return {"found": False, "reason": f"only {len(returns)} episodes (need {2 * smooth})"}
@@ -110,8 +149,12 @@ def converged_at(steps: np.ndarray, returns: np.ndarray, window: int = 20_000, t
     ``max over 0 <= i <= window of |(R_{t+i} - R_t) / R_t| < tolerance``, with ``window`` >= 1k steps
     and R the moving average of ``smooth`` episodes. Returns the first step t that satisfies it, or None.
     """
-    if window < 1000:
-        raise ValueError(f"window={window!r} is invalid: allowed: >= 1000 steps (the paper's Delta >= 1k)")
+    if not isinstance(window, (int, float, np.number)) or isinstance(window, bool) or not np.isfinite(window) \
+            or window < 1000:
+        raise ValueError(f"window={shown(window)} is invalid: allowed: >= 1000 steps (the paper's Delta >= 1k)")
+    check_number("converged_at: tolerance", tolerance, low=0, low_open=True)
+    check_number("converged_at: smooth", smooth, low=1, integer=True)
+    check_series("converged_at", steps, returns, ("steps", "returns"))
     steps, returns = np.asarray(steps), np.asarray(returns, dtype=float)
     if len(returns) < smooth:
         return None

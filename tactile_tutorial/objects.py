@@ -16,6 +16,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from tactile_tutorial.checks import (check_choice, check_instance, check_mask, check_name, check_number, check_vector,
+                                     shown)
+
 MASS = 0.1
 """mass of every object (kg)."""
 
@@ -28,6 +31,8 @@ VOLUMES = {
     "box": lambda s: 8 * s[0] * s[1] * s[2],
 }
 """volume (m^3) from a MuJoCo geom size, for every geom type an object may have."""
+SIZES = {"cylinder": 2, "capsule": 2, "ellipsoid": 3, "sphere": 1, "box": 3}
+"""how many numbers a MuJoCo geom size has, per geom type (radius, half-length, half-sizes)."""
 
 
 @dataclass(frozen=True)
@@ -48,10 +53,23 @@ class ObjectShape:
     """orientation of the geom in the object's body frame (a capsule lies along x)."""
 
     def __post_init__(self):
-        if self.geom not in VOLUMES:
-            raise ValueError(f"ObjectShape.geom={self.geom!r} is invalid: allowed: one of {sorted(VOLUMES)}")
-        if self.yaw_period is not None and not (np.isfinite(self.yaw_period) and self.yaw_period > 0):
-            raise ValueError(f"ObjectShape.yaw_period={self.yaw_period!r} is invalid: allowed: None or a number > 0")
+        check_name("ObjectShape.name", self.name)
+        check_choice("ObjectShape.geom", self.geom, sorted(VOLUMES))
+        count = SIZES.get(self.geom, np.size(self.size) or 1)  # a geom type added to VOLUMES: any length
+        allowed = f"{count} finite number{'s' if count > 1 else ''} > 0 (m) for a {self.geom}"
+        size = check_vector("ObjectShape.size", self.size, count, allowed=allowed)
+        if (size <= 0).any():
+            raise ValueError(f"ObjectShape.size={shown(self.size)} is invalid: allowed: {allowed}")
+        check_number("ObjectShape.rest_height", self.rest_height, low=0, low_open=True)
+        if self.yaw_period is not None:
+            try:
+                check_number("ObjectShape.yaw_period", self.yaw_period, low=0, low_open=True)
+            except ValueError:
+                raise ValueError(f"ObjectShape.yaw_period={shown(self.yaw_period)} is invalid: allowed: None or a "
+                                 "number > 0") from None
+        quat = check_vector("ObjectShape.quat", self.quat, 4)
+        if not np.linalg.norm(quat) > 0:
+            raise ValueError(f"ObjectShape.quat={shown(self.quat)} is invalid: allowed: 4 finite numbers, not all zero")
 
     @property
     def has_yaw(self) -> bool:
@@ -92,8 +110,8 @@ def object_names(object) -> list[str]:
 
 
 def get_shape(name: str) -> ObjectShape:
-    if name not in SHAPES:
-        raise ValueError(f"object={name!r} is unknown: allowed: {list(SHAPES)}")
+    if not isinstance(name, str) or name not in SHAPES:
+        raise ValueError(f"object={shown(name)} is unknown: allowed: {list(SHAPES)}")
     return SHAPES[name]
 
 
@@ -112,7 +130,16 @@ def add_object(spec: mujoco.MjSpec, name: str, pos=(0.0, 0.0), yaw: float = 0.0,
     and notebooks can find it without knowing which object was chosen. Density is set so MuJoCo computes a
     mass of ``MASS`` from the geometry.
     """
+    check_instance("add_object: spec", spec, mujoco.MjSpec, "a mujoco.MjSpec")
     shape = get_shape(name)
+    if spec.body("object") is not None:
+        raise ValueError(f"add_object: name={name!r}: the spec already has an object (a body named 'object'); "
+                         "allowed: one object per spec")
+    pos = check_vector("add_object: pos", pos, 2)
+    check_number("add_object: yaw", yaw)
+    friction = check_vector("add_object: friction", friction, 3, low=0.0)
+    check_mask("add_object: contype", contype)
+    check_mask("add_object: conaffinity", conaffinity)
     body = spec.worldbody.add_body(
         name="object", pos=[pos[0], pos[1], shape.rest_height],
         quat=[np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)],

@@ -37,6 +37,17 @@ class Slice:
     include: Callable = lambda env: True
     """``include(env) -> bool``: whether this env observes it at all (an ablation may drop it)."""
 
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"Slice.name={self.name!r} is invalid: allowed: a non-empty string")
+        for name in ("size", "fill", "include"):
+            if not callable(getattr(self, name)):
+                raise TypeError(f"Slice.{name}={getattr(self, name)!r} is invalid: allowed: a callable taking the env"
+                                + (" and the pad forces" if name == "fill" else ""))
+        for name in ("touch", "held"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"Slice.{name}={getattr(self, name)!r} is invalid: allowed: True or False")
+
 
 def _phase(env, forces):
     step = min(env.elapsed_steps, env.schedule.total - 1)

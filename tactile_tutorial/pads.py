@@ -32,11 +32,37 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from tactile_tutorial.checks import (check_choice, check_flag, check_instance, check_mask, check_name, check_number,
+                                     check_vector, shown)
+
 GEOM_TYPES = {"sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "box": mujoco.mjtGeom.mjGEOM_BOX}
 MOUNTS = ("slide", "rigid")
 #: a taxel's site is this much larger than its geom, so the contact point (half-way into the
 #: penetration) always lies inside the site that the touch sensor integrates over.
 SITE_MARGIN = 1.25
+
+
+def check_solimp(name: str, solimp, rising: bool = True) -> np.ndarray:
+    """MuJoCo's ``solimp = (dmin, dmax, width, midpoint, power)``: 0 < dmin, dmax < 1 (dmin <= dmax if
+    ``rising``: a taxel's contact stiffens as it sinks), width > 0, 0 < midpoint < 1 and power >= 1 (MuJoCo
+    clamps anything else without a word)."""
+    order = "0 < dmin <= dmax < 1" if rising else "0 < dmin < 1, 0 < dmax < 1"
+    allowed = f"(dmin, dmax, width, midpoint, power), finite, with {order}, width > 0, 0 < midpoint < 1 and power >= 1"
+    value = check_vector(name, solimp, 5, allowed=allowed)
+    dmin, dmax, width, mid, power = value
+    ordered = dmin <= dmax if rising else True
+    if not (0 < dmin < 1 and 0 < dmax < 1 and ordered and width > 0 and 0 < mid < 1 and power >= 1):
+        raise ValueError(f"{name}={shown(solimp)} is invalid: allowed: {allowed}")
+    return value
+
+
+def check_solref(name: str, solref) -> np.ndarray:
+    """MuJoCo's ``solref``: ``(timeconst > 0, dampratio > 0)`` or ``(-stiffness < 0, -damping <= 0)``."""
+    allowed = "(timeconst > 0, dampratio > 0) or (-stiffness < 0, -damping <= 0), finite"
+    value = check_vector(name, solref, 2, allowed=allowed)
+    if not ((value[0] > 0 and value[1] > 0) or (value[0] < 0 and value[1] <= 0)):
+        raise ValueError(f"{name}={shown(solref)} is invalid: allowed: {allowed}")
+    return value
 
 
 @dataclass(frozen=True)
@@ -85,45 +111,31 @@ class TaxelPadConfig:
 
     def __post_init__(self):
         def fail(name, value, allowed):
-            raise ValueError(f"TaxelPadConfig.{name}={value!r} is invalid: {allowed}")
+            raise ValueError(f"TaxelPadConfig.{name}={shown(value)} is invalid: {allowed}")
 
         for name in ("rows", "cols"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
-                fail(name, value, "allowed: an integer >= 1")
-        if self.geom not in GEOM_TYPES:
-            fail("geom", self.geom, f"allowed: one of {sorted(GEOM_TYPES)}")
-        if self.mount not in MOUNTS:
-            fail("mount", self.mount, f"allowed: one of {list(MOUNTS)}")
+            check_number(f"TaxelPadConfig.{name}", getattr(self, name), low=1, integer=True)
+        check_choice("TaxelPadConfig.geom", self.geom, sorted(GEOM_TYPES))
+        check_choice("TaxelPadConfig.mount", self.mount, list(MOUNTS))
         for name in ("size", "mass", "alpha", "backing_thickness"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                fail(name, value, "allowed: a finite number > 0")
+            check_number(f"TaxelPadConfig.{name}", getattr(self, name), low=0, low_open=True)
         for name in ("stiffness", "damping", "armature"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value < 0:
-                fail(name, value, "allowed: a finite number >= 0")
-        if not np.isfinite(self.pitch) or self.pitch <= 2 * self.size * SITE_MARGIN:
+            check_number(f"TaxelPadConfig.{name}", getattr(self, name), low=0)
+        check_number("TaxelPadConfig.pitch", self.pitch, low=0, low_open=True)
+        if self.pitch <= 2 * self.size * SITE_MARGIN:
             fail("pitch", self.pitch, f"allowed: > 2 * size * {SITE_MARGIN} = "
                  f"{2 * self.size * SITE_MARGIN:g} m, so neighbouring taxels and their sites do not overlap")
-        lo, hi = self.range
-        if not (np.isfinite(lo) and np.isfinite(hi) and lo < 0 <= hi):
-            fail("range", self.range, "allowed: (low, high) with low < 0 <= high, so the rest position 0 "
-                 "lies inside the travel and the taxel can be pressed in")
+        travel = ("(low, high) in m with low < 0 <= high, so the rest position 0 lies inside the travel and the "
+                  "taxel can be pressed in")
+        lo, hi = check_vector("TaxelPadConfig.range", self.range, 2, allowed=travel)
+        if not lo < 0 <= hi:
+            fail("range", self.range, f"allowed: {travel}")
         for name in ("contype", "conaffinity"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, np.integer)) or not 0 <= value < 2**31:
-                fail(name, value, "allowed: an integer bit mask in [0, 2**31)")
-        if len(self.friction) != 3 or min(self.friction) < 0:
-            fail("friction", self.friction, "allowed: three numbers >= 0 (sliding, torsional, rolling)")
-        if len(self.solref) != 2 or not (
-            (self.solref[0] > 0 and self.solref[1] > 0) or (self.solref[0] < 0 and self.solref[1] <= 0)
-        ):
-            fail("solref", self.solref, "allowed: (timeconst > 0, dampratio > 0) or "
-                 "(-stiffness < 0, -damping <= 0)")
-        if len(self.solimp) != 5 or not (0 < self.solimp[0] <= self.solimp[1] < 1) or self.solimp[2] <= 0:
-            fail("solimp", self.solimp, "allowed: (dmin, dmax, width, midpoint, power) with "
-                 "0 < dmin <= dmax < 1 and width > 0")
+            check_mask(f"TaxelPadConfig.{name}", getattr(self, name))
+        check_vector("TaxelPadConfig.friction", self.friction, 3, low=0.0,
+                     allowed="three finite numbers >= 0 (sliding, torsional, rolling)")
+        check_solref("TaxelPadConfig.solref", self.solref)
+        check_solimp("TaxelPadConfig.solimp", self.solimp)
 
     def replace(self, **changes) -> "TaxelPadConfig":
         """A copy with some fields changed (validated again)."""
@@ -152,8 +164,15 @@ def taxel_positions(config: TaxelPadConfig) -> np.ndarray:
     return np.stack([grid_x, grid_y], axis=-1)
 
 
+def check_timestep(name: str, timestep) -> None:
+    """A simulation time step: a finite number of seconds > 0 (MuJoCo takes 0, NaN or a negative step silently)."""
+    check_number(name, timestep, low=0, low_open=True)
+
+
 def configure_for_taxels(spec: mujoco.MjSpec, timestep: float = 0.002) -> mujoco.MjSpec:
     """Model-wide options that taxel models need: radian angles, sparse Jacobian, a stable time step."""
+    check_instance("configure_for_taxels: spec", spec, mujoco.MjSpec, "a mujoco.MjSpec")
+    check_timestep("timestep", timestep)
     spec.compiler.degree = False
     spec.option.jacobian = mujoco.mjtJacobian.mjJAC_SPARSE
     spec.option.timestep = timestep
@@ -174,10 +193,22 @@ def add_taxel_pad(
     their tips at ``z = 2 * size``. One touch sensor per taxel is added to ``spec``, named
     ``touch_sensor_name(name, i, j)``, in row-major order.
     """
-    quat = np.asarray(quat, dtype=float)
+    check_instance("add_taxel_pad: spec", spec, mujoco.MjSpec, "a mujoco.MjSpec")
+    check_instance("add_taxel_pad: parent", parent, mujoco.MjsBody, "a body of spec (spec.worldbody or a fingertip)")
+    check_instance("add_taxel_pad: config", config, TaxelPadConfig, "a TaxelPadConfig")
+    check_name("add_taxel_pad: name", name)
+    if spec.body(name) is not None:
+        raise ValueError(f"add_taxel_pad: name={name!r} is invalid: the spec already has a body of that name; "
+                         "allowed: a name not yet in the spec (one per pad)")
+    pos = list(check_vector("add_taxel_pad: pos", pos, 3))
+    given = quat
+    try:
+        quat = np.asarray(quat, dtype=float)
+    except (TypeError, ValueError):
+        quat = np.full(1, np.nan)
     if quat.shape != (4,) or not np.isfinite(quat).all() or np.linalg.norm(quat) == 0:
-        raise ValueError(f"add_taxel_pad: quat={quat!r} is invalid: allowed: 4 finite numbers, not all zero")
-    pad = parent.add_body(name=name, pos=list(pos), quat=list(quat / np.linalg.norm(quat)))
+        raise ValueError(f"add_taxel_pad: quat={shown(given)} is invalid: allowed: 4 finite numbers, not all zero")
+    pad = parent.add_body(name=name, pos=pos, quat=list(quat / np.linalg.norm(quat)))
     half_x = config.cols * config.pitch / 2
     half_y = config.rows * config.pitch / 2
     pad.add_geom(
@@ -261,6 +292,9 @@ def pad_spec(
 
     Notebooks add the objects that press it. ``floor=True`` adds a ground plane below the pad.
     """
+    check_instance("pad_spec: config", config, TaxelPadConfig, "a TaxelPadConfig")
+    check_name("pad_spec: name", name)
+    check_flag("pad_spec: floor", floor)
     spec = configure_for_taxels(mujoco.MjSpec(), timestep=timestep)
     spec.modelname = f"{name}_{config.rows}x{config.cols}_{config.geom}_{config.mount}"
     world = spec.worldbody

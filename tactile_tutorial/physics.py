@@ -10,6 +10,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from tactile_tutorial.checks import check_instance
 from tactile_tutorial.hand import WRIST_JOINTS, HandConfig, hand_scene
 from tactile_tutorial.objects import ObjectShape, add_object
 
@@ -25,6 +26,8 @@ class GraspPhysics:
     """One object's scene: ``model``, ``data`` and the getters and setters the task uses."""
 
     def __init__(self, hand: HandConfig, shape: ObjectShape):
+        check_instance("GraspPhysics: hand", hand, HandConfig, "a HandConfig")
+        check_instance("GraspPhysics: shape", shape, ObjectShape, "an ObjectShape (objects.SHAPES[name])")
         spec = hand_scene(hand)
         add_object(spec, shape.name, conaffinity=3)
         self.model = spec.compile()
@@ -121,3 +124,22 @@ class GraspPhysics:
 
     def step(self, n: int) -> None:
         mujoco.mj_step(self.model, self.data, nstep=n)
+
+    _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+    def get_state(self) -> np.ndarray:
+        """The full integration state (MuJoCo's ``mjSTATE_INTEGRATION``) and the geom positions: the step
+        reads the skin's height from ``geom_xpos`` before it steps, which ``mj_step`` leaves one substep old."""
+        state = np.empty(mujoco.mj_stateSize(self.model, self._STATE))
+        mujoco.mj_getState(self.model, self.data, state, self._STATE)
+        return np.concatenate([state, self.data.geom_xpos.ravel()])
+
+    def set_state(self, state: np.ndarray) -> None:
+        n = mujoco.mj_stateSize(self.model, self._STATE)
+        if state.shape != (n + 3 * self.model.ngeom,):
+            raise ValueError(f"physics state of shape {state.shape} is invalid: allowed: ({n + 3 * self.model.ngeom},) "
+                             f"for this scene ({self.shape.name})")
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_setState(self.model, self.data, state[:n], self._STATE)
+        mujoco.mj_forward(self.model, self.data)
+        self.data.geom_xpos[:] = state[n:].reshape(-1, 3)

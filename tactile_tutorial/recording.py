@@ -10,6 +10,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
+from tactile_tutorial.checks import check_instance, shown
+
 STATES = ("observations", "forces", "hand_correction", "object_height", "frames")
 """recorded after the reset and after every step: ``steps + 1`` entries."""
 TRANSITIONS = ("actions", "rewards", "reward_terms", "raw_terms", "phases")
@@ -27,14 +29,28 @@ class EpisodeRecorder(gym.Wrapper):
     """
 
     def __init__(self, env, record=(), frames=None):
+        check_instance("EpisodeRecorder: env", env, gym.Env, "a Gymnasium env (a TactileGraspEnv, maybe wrapped)")
         super().__init__(env)
+        if isinstance(record, (str, bytes, dict)) or not (record is True or record is False or record is None
+                                                          or hasattr(record, "__iter__")):
+            raise ValueError(f"record={shown(record)} is invalid: allowed: True (all but frames), or a list of names "
+                             f"from {list(RECORDABLE)}, e.g. ['actions']")
         record = tuple(q for q in RECORDABLE if q != "frames") if record is True else tuple(record or ())
-        unknown = sorted(set(record) - set(RECORDABLE))
+        unknown = sorted(map(str, set(record) - set(RECORDABLE)))
         if unknown:
             raise ValueError(f"record={record!r} is invalid: unknown {unknown}; allowed: {list(RECORDABLE)}")
-        if frames is not None and not (isinstance(frames, (int, np.integer)) and frames > 0
-                                       or np.ndim(frames) == 1):
-            raise ValueError(f"frames={frames!r} is invalid: allowed: an int n > 0 (every n-th step) or a list of steps")
+        every = isinstance(frames, (int, np.integer)) and not isinstance(frames, (bool, np.bool_)) and frames > 0
+        listed = (not isinstance(frames, (str, bool, np.bool_, int, np.integer)) and np.ndim(frames) == 1
+                  and all(isinstance(t, (int, np.integer)) and not isinstance(t, bool) and t >= 0 for t in frames))
+        if frames is not None and not (every or listed):
+            raise ValueError(f"frames={shown(frames)} is invalid: allowed: an int n > 0 (every n-th step) or a list "
+                             "of steps (integers >= 0)")
+        if "frames" in record and frames is None:
+            raise ValueError(f"record={record!r} is invalid: 'frames' is recorded through frames=n (every n-th step) "
+                             "or frames=[steps]; allowed: the other names with frames=...")
+        if frames is not None and self.unwrapped.render_mode != "rgb_array":
+            raise ValueError(f"frames={shown(frames)} is invalid for an env with render_mode="
+                             f"{self.unwrapped.render_mode!r}: allowed: TactileGraspEnv(render_mode='rgb_array')")
         self.record, self.frames = set(record) | ({"frames"} if frames is not None else set()), frames
         self.data: dict[str, list] = {}
 
@@ -106,6 +122,7 @@ class DecisionRecorder(gym.Wrapper):
     """
 
     def __init__(self, env):
+        check_instance("DecisionRecorder: env", env, gym.Env, "a Gymnasium env (a TactileGraspEnv, maybe wrapped)")
         super().__init__(env)
         self.records: list[dict] = []
 
@@ -133,6 +150,10 @@ class DecisionRecorder(gym.Wrapper):
 
     def arrays(self, objects=None):
         """``(needed, made, success, names)`` as arrays over the complete records (of ``objects`` if given)."""
+        if objects is not None and (isinstance(objects, str) or not isinstance(objects, (list, tuple, set))):
+            raise ValueError(f"objects={shown(objects)} is invalid: allowed: None or a list of object names, e.g. "
+                             f"[{objects!r}]" if isinstance(objects, str) else
+                             f"objects={shown(objects)} is invalid: allowed: None or a list of object names")
         keep = [r for r in self.records if r["made"] is not None and (objects is None or r["object"] in objects)]
         return (np.array([r["needed"] for r in keep]), np.array([r["made"] for r in keep]),
                 np.array([r["success"] for r in keep]), [r["object"] for r in keep])

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial import runs
+from tactile_tutorial import checkpoints, runs
 from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
 from tactile_tutorial.evaluation import PAPER_TABLE, evaluate, load_policy, success_rates, success_table
 from tactile_tutorial.grasp_env import TactileGraspEnv
@@ -46,7 +46,7 @@ def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES) -> dict:
     state = runs.read_state(run_dir)
     config = state["config"]
     env = TactileGraspEnv(object=list(objects), touch=config["touch"], **config["env_kwargs"])
-    checkpoint = run_dir / runs.BEST
+    checkpoint = runs.checkpoint_dir(run_dir, "best")
     model = load_policy(checkpoint, env)
     started = time.time()
     outcomes = evaluate(model, env, objects, n_trials=trials)
@@ -61,8 +61,8 @@ def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES) -> dict:
         "wall_time_s": round(state["wall_time"], 1),
         "versions": state["versions"],
         "config": config,
-        "checkpoint": checkpoint.name,
-        "sha256": runs.sha256(checkpoint),
+        "checkpoint": str(checkpoint.relative_to(run_dir)),
+        "sha256": checkpoints.digest(checkpoint),
         "evaluation": {"trials_per_object": trials, "seeds": f"0..{trials - 1}", "deterministic": True,
                        "success": table, "outcomes": {k: [int(x) for x in v] for k, v in outcomes.items()},
                        "wall_time_s": round(time.time() - started, 1)},

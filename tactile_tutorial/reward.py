@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from tactile_tutorial.checks import check_number
+from tactile_tutorial.checks import check_name, check_number, shown
 
 @dataclass(frozen=True)
 class StepState:
@@ -54,6 +54,16 @@ class Term:
     scale: float
     """the shipped scale (negative for a penalty)."""
     raw: Callable[[StepState], float]
+
+    def __post_init__(self):
+        check_name("Term.name", self.name)
+        if not isinstance(self.unit, str):
+            raise ValueError(f"Term.unit={shown(self.unit)} is invalid: allowed: a string (what the raw value "
+                             "measures)")
+        check_number("Term.scale", self.scale)
+        if not callable(self.raw):
+            raise TypeError(f"Term.raw={shown(self.raw)} is invalid: allowed: a callable raw(state: StepState) -> "
+                            "float")
 
 
 def _object_target(s: StepState) -> np.ndarray:
@@ -169,12 +179,23 @@ class RewardConfig:
 
     def weigh(self, raw: dict[str, float]) -> dict[str, float]:
         """The reward's terms from the raw ones, in order: ``scale * min(raw, cap)``."""
-        return {name: self.scales[name] * (min(raw[name], self.caps[name]) if name in self.caps else raw[name])
-                for name in self.scales}
+        try:
+            return {name: self.scales[name] * (min(raw[name], self.caps[name]) if name in self.caps else raw[name])
+                    for name in self.scales}
+        except (KeyError, TypeError):
+            missing = [n for n in self.scales if n not in raw] if hasattr(raw, "keys") else list(self.scales)
+            raise ValueError(f"weigh: raw={shown(raw)} is invalid: allowed: a dict of a number per term "
+                             f"{list(self.scales)}" + (f"; missing {missing}" if missing else "")) from None
 
     def weigh_array(self, raw: np.ndarray) -> np.ndarray:
         """``weigh`` on recorded raw terms: ``(steps, len(terms))`` in ``terms`` order, same shape out."""
-        raw = np.asarray(raw, dtype=float)
+        try:
+            raw = np.asarray(raw, dtype=float)
+        except (TypeError, ValueError):
+            raw = np.zeros(0)
+        if raw.ndim != 2 or raw.shape[1] != len(self.scales):
+            raise ValueError(f"weigh_array: raw of shape {raw.shape} is invalid: allowed: (steps, {len(self.scales)}), "
+                             f"one column per term in the order {list(self.scales)}")
         caps = np.array([self.caps.get(name, np.inf) for name in self.scales])
         return np.array(list(self.scales.values())) * np.minimum(raw, caps)
 

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 from typing import Callable, Sequence
 
+import gymnasium as gym
 import numpy as np
 
+from tactile_tutorial.checks import check_instance, check_number
 from tactile_tutorial.recording import EpisodeRecorder
 
 Policy = Callable[[np.ndarray, object], np.ndarray]
@@ -46,7 +48,13 @@ def rollout(env, policy, seed: int | None, options: dict | None = None, record: 
     rendered frames too (``render_mode="rgb_array"``). ``stop_at`` ends the rollout early, after that many
     steps (the state is then left as it is, for analysis at a decision point).
     """
+    check_instance("rollout: env", env, gym.Env, "a Gymnasium env (a TactileGraspEnv, maybe wrapped)")
     policy = as_policy(policy)
+    if stop_at is not None:
+        check_number("rollout: stop_at", stop_at, low=0, integer=True)
+    if isinstance(record, (int, float)) and not isinstance(record, bool):
+        raise ValueError(f"record={record!r} is invalid: allowed: True (all but frames), or a list of names from "
+                         "recording.RECORDABLE")
     recorder = EpisodeRecorder(env, record, frames) if (record or frames is not None) else None
     stepper = recorder if recorder is not None else env
     task = env.unwrapped

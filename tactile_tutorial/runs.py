@@ -4,13 +4,15 @@
 read it through this module only:
 
     runs/touch_seed0/
-      state.json              steps, wall time, best validation, versions and the TrainConfig
-      checkpoint.zip          latest periodic checkpoint (+ vecnormalize.pkl: its normalisation statistics)
-      best.zip                best checkpoint on validation seeds (+ best_vecnormalize.pkl)
+      state.json              the commit point, renamed into place last: steps, wall time, the TrainConfig,
+                              versions, the latest checkpoint ("checkpoint") and the best one ("best"), and
+                              how long each log was at that checkpoint (a resume cuts them back to it)
+      checkpoints/step_*/     checkpoints (``tactile_tutorial.checkpoints``): only the latest and the best
+                              are kept; the best on validation seeds is what evaluation loads
       episodes.csv            one row per training episode: step, object, return, success, every reward term
       validation.csv          validation success per object at each checkpoint
-      progress.csv, events.*  SB3's own log (CSV and TensorBoard)
-      model_card.json         written by evaluation: command, config, versions, sha256, outcomes
+      progress.csv, events.*  SB3's per-update log (CSV, appended across resumes; TensorBoard)
+      model_card.json         written by evaluation: command, config, versions, the checkpoint's digest, outcomes
 
 ``reproduce`` lays runs out as ``<arm>_seed<k>`` beside ``results.json`` and ``results.md``.
 """
@@ -24,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-STATE, CHECKPOINT, BEST, MODEL_CARD = "state.json", "checkpoint.zip", "best.zip", "model_card.json"
+STATE, CHECKPOINTS, MODEL_CARD = "state.json", "checkpoints", "model_card.json"
 EPISODES, VALIDATION, PROGRESS = "episodes.csv", "validation.csv", "progress.csv"
 RESULTS_JSON, RESULTS_MD = "results.json", "results.md"
 ARMS = ("touch", "no_touch")
@@ -36,14 +38,58 @@ def arm_name(touch: bool) -> str:
 
 def run_name(touch: bool, seed: int) -> str:
     """Folder name of one run, as ``reproduce`` lays them out: ``touch_seed0``, ``no_touch_seed2``."""
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise ValueError(f"seed={seed!r} is invalid: allowed: an integer >= 0")
     return f"{arm_name(touch)}_seed{seed}"
 
 
-def stats_path(checkpoint: str | Path) -> Path:
-    """Where a checkpoint's normalisation statistics live: ``vecnormalize.pkl`` beside ``checkpoint.zip``,
-    ``NAME_vecnormalize.pkl`` beside ``NAME.zip`` (``checkpoint`` may be given with or without ``.zip``)."""
-    stem = Path(checkpoint).with_suffix("")
-    return stem.parent / ("vecnormalize.pkl" if stem.name == "checkpoint" else f"{stem.name}_vecnormalize.pkl")
+def checkpoint_dir(run_dir: str | Path, which: str = "best") -> Path:
+    """The folder of a run's ``"best"`` or latest (``"checkpoint"``) checkpoint, from its ``state.json``."""
+    if which not in ("best", "checkpoint"):
+        raise ValueError(f"which={which!r} is invalid: allowed: 'best' or 'checkpoint'")
+    state = read_state(run_dir)
+    if not state.get(which):
+        raise FileNotFoundError(f"{Path(run_dir) / STATE} names no {which} checkpoint: the run has not reached "
+                                "its first checkpoint")
+    return Path(run_dir) / state[which]
+
+
+def resolve_checkpoint(path: str | Path) -> Path:
+    """A checkpoint folder from a run folder (its best) or a checkpoint folder itself."""
+    path = Path(path)
+    if (path / STATE).exists():
+        return checkpoint_dir(path, "best")
+    return path
+
+
+def run_of(checkpoint: str | Path) -> Path:
+    """The run folder a checkpoint folder belongs to (``<run>/checkpoints/step_*``)."""
+    checkpoint = Path(checkpoint)
+    return checkpoint.parent.parent if checkpoint.parent.name == CHECKPOINTS else checkpoint.parent
+
+
+def drop_unreferenced_checkpoints(run_dir: str | Path, state: dict) -> None:
+    """Remove checkpoint folders (and half-written temporaries) that ``state`` does not point at."""
+    import shutil
+
+    keep = {Path(state[k]).name for k in ("checkpoint", "best") if state.get(k)}
+    folder = Path(run_dir) / CHECKPOINTS
+    for path in folder.iterdir() if folder.exists() else ():
+        if path.name not in keep:
+            shutil.rmtree(path, ignore_errors=True)
+
+
+def clear_run(run_dir: str | Path) -> None:
+    """Delete what ``train`` writes in a run folder (for ``overwrite``), nothing else."""
+    import shutil
+
+    run_dir = Path(run_dir)
+    for name in (STATE, EPISODES, VALIDATION, PROGRESS, MODEL_CARD, "best.zip", "checkpoint.zip",
+                 "best_vecnormalize.pkl", "vecnormalize.pkl"):
+        (run_dir / name).unlink(missing_ok=True)
+    shutil.rmtree(run_dir / CHECKPOINTS, ignore_errors=True)
+    for path in run_dir.glob("events.out.tfevents.*"):
+        path.unlink()
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:
@@ -161,7 +207,7 @@ def load_runs(checkpoints: str | Path) -> tuple[dict, dict]:
     for arm in ARMS:
         for seed in results["seeds"]:
             run = out / f"{arm}_seed{seed}"
-            for name in (BEST, MODEL_CARD):
+            for name in (STATE, MODEL_CARD):
                 if not (run / name).exists():
                     missing.append(str(run / name))
             if (run / MODEL_CARD).exists():
@@ -176,9 +222,7 @@ def load_runs(checkpoints: str | Path) -> tuple[dict, dict]:
             if card["arm"] != arm or card["seed"] != seed:
                 raise ValueError(f"{card['dir']}/{MODEL_CARD} is for arm {card['arm']!r}, seed {card['seed']}, "
                                  f"not {arm!r}, seed {seed}")
-            got = sha256(card["dir"] / card["checkpoint"])
-            if got != card["sha256"]:
-                raise ValueError(f"{card['dir'] / card['checkpoint']} has sha256 {got[:12]}... but its model card "
-                                 f"was evaluated on {card['sha256'][:12]}...: the checkpoint changed after "
-                                 f"evaluation; {how}")
+            from tactile_tutorial.checkpoints import verify
+
+            verify(card["dir"] / card["checkpoint"], card["sha256"])  # raises naming the changed file
     return results, cards

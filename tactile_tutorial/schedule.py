@@ -80,6 +80,8 @@ class PhaseSchedule:
 
     def phase_at(self, step: int) -> str:
         """The phase step ``step`` belongs to (a step at or past the end belongs to the last phase)."""
+        if not isinstance(step, (int, np.integer)) or isinstance(step, bool) or step < 0:
+            raise ValueError(f"step={step!r} is invalid: allowed: an integer >= 0 (a control step of the episode)")
         step = min(int(step), self.total - 1)
         for phase in PHASES:
             if step < self.end(phase):
@@ -88,6 +90,8 @@ class PhaseSchedule:
 
     def progress(self, step: int) -> float:
         """How far step ``step`` is into its phase, from 0 at its first step."""
+        if not isinstance(step, (int, np.integer)) or isinstance(step, bool) or step < 0:
+            raise ValueError(f"step={step!r} is invalid: allowed: an integer >= 0 (a control step of the episode)")
         step = min(int(step), self.total - 1)
         phase = self.phase_at(step)
         return (step - self.start(phase)) / max(self.lengths[phase], 1)
@@ -102,7 +106,15 @@ class PhaseSchedule:
     def applied(self, phases, actions) -> np.ndarray:
         """Actions as the env applied them: zero where it ignored them (the hand entries 0-3 outside
         ``hand_phases``, the finger entries outside ``finger_phases``). ``phases``: each step's phase name."""
-        actions = np.array(actions, dtype=float)
+        phases = list(phases) if not isinstance(phases, str) else None
+        try:
+            actions = np.array(actions, dtype=float)
+        except (TypeError, ValueError):
+            actions = np.zeros(0)
+        if phases is None or actions.ndim != 2 or actions.shape[0] != len(phases) or actions.shape[1] < 4:
+            raise ValueError(f"applied: phases ({'a string' if phases is None else len(phases)}) and actions of "
+                             f"shape {actions.shape} are invalid: allowed: a list of phase names and a (len(phases), "
+                             "4 + 2 x fingers) array of actions")
         hand = np.array([self.acts("hand", p) for p in phases], dtype=float)
         fingers = np.array([self.acts("fingers", p) for p in phases], dtype=float)
         actions[:, :4] *= hand[:, None]

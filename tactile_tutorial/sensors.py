@@ -25,8 +25,9 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from tactile_tutorial.checks import check_choice, check_name, check_number, shown
 from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad
-from tactile_tutorial.tactile import TRANSFORMS, TactileReader, check_stride, downsample, force_centroid, transform
+from tactile_tutorial.tactile import TRANSFORMS, TactileReader, centroid, check_stride, downsample, transform
 
 SENSORS: dict[str, type] = {}
 """every registered design by name (``register_sensor``)."""
@@ -35,8 +36,9 @@ SENSORS: dict[str, type] = {}
 def register_sensor(name: str):
     """Class decorator: register a design under ``name`` (it then works in ``sensor_from_dict``)."""
     def decorate(cls):
-        if not isinstance(name, str) or not name:
-            raise ValueError(f"register_sensor: name={name!r} is invalid: allowed: a non-empty string")
+        check_name("register_sensor: name", name)
+        if not isinstance(cls, type):
+            raise TypeError(f"register_sensor({name!r}) decorates {shown(cls)}: allowed: a class (a sensor design)")
         cls.design = name
         SENSORS[name] = cls
         return cls
@@ -112,8 +114,8 @@ def sensor_from_dict(value) -> object:
         return value
     value = dict(value)
     name = value.pop("design", "taxel_pad")
-    if name not in SENSORS:
-        raise ValueError(f"sensor design={name!r} is unknown: allowed: {sorted(SENSORS)}")
+    if not isinstance(name, str) or name not in SENSORS:
+        raise ValueError(f"sensor design={shown(name)} is unknown: allowed: {sorted(SENSORS)}")
     cls = SENSORS[name]
     pad_fields = {f.name for f in dataclasses.fields(TaxelPadConfig)}
     unknown = sorted(set(value) - pad_fields)
@@ -138,10 +140,9 @@ class TactileFeatures:
     """the log transform's force scale (N)."""
 
     def __post_init__(self):
-        if self.kind not in TRANSFORMS:
-            raise ValueError(f"TactileFeatures.kind={self.kind!r} is invalid: allowed: one of {list(TRANSFORMS)}")
-        if not isinstance(self.scale, (int, float)) or not np.isfinite(self.scale) or self.scale <= 0:
-            raise ValueError(f"TactileFeatures.scale={self.scale!r} is invalid: allowed: a number > 0 (N)")
+        check_number("TactileFeatures.stride", self.stride, low=1, integer=True)
+        check_choice("TactileFeatures.kind", self.kind, TRANSFORMS)
+        check_number("TactileFeatures.scale", self.scale, low=0, low_open=True)
 
     def size(self, shape: tuple[int, int]) -> int:
         """Readings per pad of this image shape (raises if the stride does not fit the pad)."""
@@ -161,6 +162,6 @@ class TactileFeatures:
         the reading of its total force, flattened: ``3 * n_pads`` numbers."""
         out = []
         for image in forces:
-            centre, total = force_centroid(image, pitch=1.0)
+            centre, total = centroid(image, pitch=1.0)
             out.extend([*np.nan_to_num(centre), self.reading(np.array(total))])
         return np.asarray(out, dtype=float)

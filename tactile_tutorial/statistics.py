@@ -13,11 +13,23 @@ import math
 
 import numpy as np
 
+from tactile_tutorial.checks import check_array, check_number
+
+PERMUTATION_LIMIT = 1_000_000
+"""``seed_permutation_test`` enumerates at most this many relabellings (C(20, 10) = 184,756 is fine; C(40, 20)
+would take days): more seeds than that get a clear error, not a hang."""
+
+
+def check_counts(where: str, successes, n, names=("successes", "n")) -> None:
+    """``n`` trials (an integer >= 1) and ``successes`` of them (an integer in [0, n])."""
+    check_number(f"{where}: {names[1]}", n, low=1, integer=True)
+    check_number(f"{where}: {names[0]}", successes, low=0, high=n, integer=True)
+
 
 def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     """Wilson score interval for a binomial proportion (95 % by default); sound near 0 % and 100 %."""
-    if n <= 0:
-        raise ValueError(f"n={n!r} is invalid: allowed: n >= 1 trials")
+    check_counts("wilson_interval", successes, n)
+    check_number("wilson_interval: z", z, low=0, low_open=True)
     p = successes / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
@@ -29,6 +41,8 @@ def compare_arms(successes_a: int, n_a: int, successes_b: int, n_b: int) -> dict
     """Does arm a succeed more often than arm b? One-sided pooled z-test and Fisher's exact test."""
     from scipy.stats import fisher_exact, norm
 
+    check_counts("compare_arms", successes_a, n_a, ("successes_a", "n_a"))
+    check_counts("compare_arms", successes_b, n_b, ("successes_b", "n_b"))
     pooled = (successes_a + successes_b) / (n_a + n_b)
     se = math.sqrt(pooled * (1 - pooled) * (1 / n_a + 1 / n_b))
     z = (successes_a / n_a - successes_b / n_b) / se if se > 0 else 0.0
@@ -39,7 +53,10 @@ def compare_arms(successes_a: int, n_a: int, successes_b: int, n_b: int) -> dict
 
 def fit_line(x, y) -> dict:
     """Least-squares ``y = slope x + intercept`` and Pearson's correlation ``r`` (nan if x or y is constant)."""
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    x, y = check_array("fit_line: x", x, ndim=1), check_array("fit_line: y", y, ndim=1)
+    if len(x) != len(y) or len(x) < 2:
+        raise ValueError(f"fit_line: x and y of lengths {len(x)} and {len(y)} are invalid: allowed: the same "
+                         "length, at least 2 points")
     slope, intercept = np.polyfit(x, y, 1) if np.ptp(x) > 0 else (np.nan, np.nan)
     r = np.corrcoef(x, y)[0, 1] if np.std(x) > 0 and np.std(y) > 0 else np.nan
     return {"slope": float(slope), "intercept": float(intercept), "r": float(r)}
@@ -53,7 +70,16 @@ def seed_permutation_test(rates_a, rates_b) -> float:
     3 seeds per arm the smallest possible p is 1/20 = 0.05: seeds, not trials, limit what can be claimed
     about *training* with touch.
     """
-    a, b = np.asarray(rates_a, dtype=float), np.asarray(rates_b, dtype=float)
+    a = check_array("seed_permutation_test: rates_a", rates_a, ndim=1, what="success rates")
+    b = check_array("seed_permutation_test: rates_b", rates_b, ndim=1, what="success rates")
+    if not len(a) or not len(b):
+        raise ValueError(f"seed_permutation_test: rates_a ({len(a)} seeds) and rates_b ({len(b)} seeds) are "
+                         "invalid: allowed: at least one seed per arm")
+    relabellings = math.comb(len(a) + len(b), len(a))
+    if relabellings > PERMUTATION_LIMIT:
+        raise ValueError(f"seed_permutation_test: {len(a)} and {len(b)} seeds are invalid: the exact test would "
+                         f"enumerate C({len(a) + len(b)}, {len(a)}) = {relabellings:.3g} relabellings; allowed: at "
+                         f"most {PERMUTATION_LIMIT:,} (about 10 seeds per arm)")
     pooled = np.concatenate([a, b])
     observed = a.mean() - b.mean()
     count = total = 0

@@ -12,6 +12,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from tactile_tutorial.checks import (check_array, check_choice, check_instance, check_name, check_number, check_rng,
+                                     shown)
 from tactile_tutorial.pads import touch_sensor_name
 
 TRANSFORMS = ("raw", "binary", "log")
@@ -22,8 +24,15 @@ class TactileReader:
 
     def __init__(self, model: mujoco.MjModel, pad: str = "pad", rows: int | None = None,
                  cols: int | None = None):
-        if rows is None or cols is None:
+        check_instance("TactileReader: model", model, mujoco.MjModel, "a compiled mujoco.MjModel")
+        check_name("TactileReader: pad", pad)
+        if (rows is None) != (cols is None):
+            raise ValueError(f"TactileReader: rows={rows!r}, cols={cols!r} are invalid: allowed: both (the pad's "
+                             "shape) or neither (read from the model)")
+        if rows is None:
             rows, cols = self._infer_shape(model, pad)
+        for name, value in (("rows", rows), ("cols", cols)):
+            check_number(f"TactileReader: {name}", value, low=1, integer=True)
         self.pad, self.rows, self.cols = pad, rows, cols
         adr = []
         for i, j in np.ndindex(rows, cols):
@@ -74,7 +83,7 @@ def check_stride(shape: tuple[int, int], stride: int) -> None:
     """
     rows, cols = shape
     if not isinstance(stride, (int, np.integer)) or isinstance(stride, bool) or stride < 1:
-        raise ValueError(f"stride={stride!r} is invalid: allowed: an integer >= 1")
+        raise ValueError(f"stride={shown(stride)} is invalid: allowed: an integer >= 1")
     spans = [n - 1 for n in (rows, cols) if n > 1]
     if any(span % stride for span in spans):
         valid = [s for s in range(1, max(spans, default=1) + 1) if all(span % s == 0 for span in spans)]
@@ -85,6 +94,9 @@ def check_stride(shape: tuple[int, int], stride: int) -> None:
 def downsample(image: np.ndarray, stride: int) -> np.ndarray:
     """The paper's downsampled observation: every ``stride``-th taxel in each direction, edges included."""
     image = np.asarray(image)
+    if image.ndim < 2 or image.dtype.kind not in "biuf":
+        raise ValueError(f"downsample: image of shape {image.shape} and dtype {image.dtype} is invalid: allowed: "
+                         "an array of numbers of at least 2 dimensions (..., rows, cols)")
     check_stride(image.shape[-2:], stride)
     return image[..., ::stride, ::stride]
 
@@ -96,16 +108,18 @@ def transform(image: np.ndarray, kind: str = "raw", threshold: float = 1e-3, sca
     - ``"binary"``: 1 where the force exceeds ``threshold`` (N), else 0: contact or not.
     - ``"log"``: ``log1p(F / scale)``: keeps light touches visible beside hard presses.
     """
-    image = np.asarray(image, dtype=float)
+    check_choice("transform: kind", kind, TRANSFORMS)
+    try:
+        image = np.asarray(image, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"transform: image={shown(image)} is invalid: allowed: an array of forces (N)") from None
     if kind == "raw":
         return image.copy()
     if kind == "binary":
+        check_number("transform: threshold", threshold)
         return (image > threshold).astype(float)
-    if kind == "log":
-        if scale <= 0:
-            raise ValueError(f"transform: scale={scale!r} is invalid: allowed: a number > 0 (N)")
-        return np.log1p(np.maximum(image, 0.0) / scale)
-    raise ValueError(f"transform: kind={kind!r} is invalid: allowed: one of {list(TRANSFORMS)}")
+    check_number("transform: scale", scale, low=0, low_open=True)
+    return np.log1p(np.maximum(image, 0.0) / scale)
 
 
 def add_sensor_noise(image: np.ndarray, rng: np.random.Generator, std: float = 0.01,
@@ -114,10 +128,10 @@ def add_sensor_noise(image: np.ndarray, rng: np.random.Generator, std: float = 0
 
     Pass a seeded ``np.random.default_rng(seed)`` so noisy experiments repeat exactly.
     """
-    if std < 0 or relative < 0:
-        raise ValueError(f"add_sensor_noise: std={std!r}, relative={relative!r} are invalid: "
-                         "allowed: numbers >= 0")
-    image = np.asarray(image, dtype=float)
+    check_rng("add_sensor_noise: rng", rng)
+    check_number("add_sensor_noise: std", std, low=0)
+    check_number("add_sensor_noise: relative", relative, low=0)
+    image = check_array("add_sensor_noise: image", image, what="forces (N)")
     sigma = std + relative * np.abs(image)
     return np.maximum(image + sigma * rng.standard_normal(image.shape), 0.0)
 
@@ -126,8 +140,17 @@ def force_centroid(image: np.ndarray, pitch: float = 1.0) -> tuple[np.ndarray, f
     """Force-weighted centre of the contact (in pad (x, y), units of ``pitch``) and the total force.
 
     Returns ``(nan, nan), 0`` for an untouched pad. This is where on the pad the object presses: the
-    information that proprioception cannot give.
+    information that proprioception cannot give. ``image`` is a ``(rows, cols)`` array of forces >= 0: a
+    touch sensor never reads a negative force, and a negative entry would put the centroid off the pad, so it
+    is refused (``ValueError``), as are NaN and inf.
     """
+    image = check_array("force_centroid: image", image, ndim=2, low=0.0, what="forces (N)")
+    check_number("force_centroid: pitch", pitch, low=0, low_open=True)
+    return centroid(image, pitch)
+
+
+def centroid(image: np.ndarray, pitch: float) -> tuple[np.ndarray, float]:
+    """``force_centroid`` without its checks, for callers that read a sensor (``TactileFeatures.contact``)."""
     image = np.asarray(image, dtype=float)
     total = float(image.sum())
     if total <= 0:

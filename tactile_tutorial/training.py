@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import inspect
+from collections import deque
 import json
 import os
 import platform
@@ -83,11 +85,8 @@ class TrainConfig:
 
     def __post_init__(self):
         for name in ("total_steps", "n_envs", "n_steps", "batch_size", "n_epochs", "checkpoint_every"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"TrainConfig.{name}={value!r} is invalid: allowed: an integer >= 1")
-        if not np.isfinite(self.train_noise_scale) or self.train_noise_scale <= 0:
-            raise ValueError(f"TrainConfig.train_noise_scale={self.train_noise_scale!r} is invalid: allowed: > 0")
+            check_number(f"TrainConfig.{name}", getattr(self, name), low=1, integer=True)
+        check_number("TrainConfig.train_noise_scale", self.train_noise_scale, low=0, low_open=True)
         check_number("TrainConfig.n_validation", self.n_validation, low=0, integer=True)
         check_number("TrainConfig.seed", self.seed, low=0, integer=True)
         check_number("TrainConfig.learning_rate", self.learning_rate, low=0, low_open=True)
@@ -96,16 +95,28 @@ class TrainConfig:
         check_number("TrainConfig.clip_range", self.clip_range, low=0, low_open=True)
         check_number("TrainConfig.ent_coef", self.ent_coef, low=0)
         check_number("TrainConfig.log_std_init", self.log_std_init)
-        if not isinstance(self.touch, (bool, np.bool_)):
-            raise ValueError(f"TrainConfig.touch={self.touch!r} is invalid: allowed: True or False")
-        if not self.net_arch or not all(isinstance(w, (int, np.integer)) and w >= 1 for w in self.net_arch):
-            raise ValueError(f"TrainConfig.net_arch={self.net_arch!r} is invalid: allowed: layer widths, integers >= 1")
+        for name in ("touch", "normalize_reward", "normalize_observation"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ValueError(f"TrainConfig.{name}={getattr(self, name)!r} is invalid: allowed: True or False")
+        widths = self.net_arch
+        if not isinstance(widths, (tuple, list)) or not widths or not all(
+                isinstance(w, (int, np.integer)) and not isinstance(w, bool) and w >= 1 for w in widths):
+            raise ValueError(f"TrainConfig.net_arch={widths!r} is invalid: allowed: a tuple of layer widths, "
+                             "integers >= 1, e.g. (128, 128)")
+        if not isinstance(self.objects, (tuple, list)):
+            raise ValueError(f"TrainConfig.objects={self.objects!r} is invalid: allowed: a tuple of object names, "
+                             "e.g. ('column', 'sphere')")
         try:
             object_names(list(self.objects))
         except ValueError as exc:
             raise ValueError(f"TrainConfig.objects={list(self.objects)!r} is invalid: {str(exc).split(': ', 1)[1]}") from None
         if not isinstance(self.env_kwargs, dict):
             raise ValueError(f"TrainConfig.env_kwargs={self.env_kwargs!r} is invalid: allowed: a dict of env arguments")
+        allowed = [p for p in inspect.signature(TactileGraspEnv).parameters if p not in ("object", "touch")]
+        unknown = sorted(set(self.env_kwargs) - set(allowed))
+        if unknown:
+            raise ValueError(f"TrainConfig.env_kwargs={self.env_kwargs!r} is invalid: unknown TactileGraspEnv arguments "
+                             f"{unknown} (objects and touch are TrainConfig fields); allowed: {allowed}")
 
     def to_json(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
@@ -135,18 +146,6 @@ def make_env(config: TrainConfig, index: int = 0):
     return _init
 
 
-def _atomic_save(model, vecnorm, stem: Path) -> None:
-    """Write ``stem.zip`` and its ``runs.stats_path`` atomically."""
-    tmp_zip = stem.with_name(stem.name + ".tmp.zip")
-    model.save(tmp_zip)
-    os.replace(tmp_zip, stem.with_suffix(".zip"))
-    if vecnorm is not None:
-        norm_path = runs.stats_path(stem)
-        tmp_norm = norm_path.with_name(norm_path.name + ".tmp")
-        vecnorm.save(str(tmp_norm))
-        os.replace(tmp_norm, norm_path)
-
-
 def versions() -> dict:
     import gymnasium
     import mujoco
@@ -170,54 +169,144 @@ def validate(policy, config: TrainConfig) -> dict[str, float]:
     return success_rates(policy, env, config.objects, config.n_validation, VALIDATION_SEED, VALIDATION_STAGGER)
 
 
-def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, verbose: int = 0):
-    """Train one arm into ``out_dir`` (resuming if it holds a checkpoint); returns the SB3 model."""
+STATS_WINDOW = 100
+"""episodes SB3 averages its rollout/* log over (its default)."""
+
+
+class RunExists(ValueError):
+    """``train`` was pointed at a folder that holds a run it must not overwrite."""
+
+
+def _scalar_json(value):
+    """A logger value as ``[type, value]``, so it is written back to progress.csv with the same text."""
+    kind = type(value).__name__ if isinstance(value, np.generic) else ("int" if isinstance(value, int) else "float")
+    return [kind, value.item() if isinstance(value, np.generic) else value]
+
+
+def _scalar(pair):
+    kind, value = pair
+    return getattr(np, kind)(value) if kind not in ("int", "float") else (int(value) if kind == "int" else float(value))
+
+
+class ProgressCSV:
+    """SB3's per-update log as ``progress.csv``, *appended* (SB3's own CSV writer erases the file when it
+    opens it, so a resumed run lost its history). New keys rewrite the header (sorted, so the columns are the
+    same in every process); values are written as SB3 writes them."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.keys = self.path.read_text().split("\n", 1)[0].split(",") if self.path.exists() and \
+            self.path.stat().st_size else []
+
+    def write(self, key_values, key_excluded, step=0):
+        values = {k: v for k, v in key_values.items() if "csv" not in (key_excluded.get(k) or ())}
+        extra = sorted(set(values) - set(self.keys))
+        if extra:
+            lines = self.path.read_text().splitlines()[1:] if self.path.exists() else []
+            self.keys += extra
+            runs.atomic_write_text(self.path, "".join(line + "\n" for line in
+                                                      [",".join(self.keys)] + [row + "," * len(extra) for row in lines]))
+        cells = []
+        for key in self.keys:
+            value = values.get(key)
+            cells.append('"' + value.replace('"', '""') + '"' if isinstance(value, str) else
+                         "" if value is None else str(value))
+        with open(self.path, "a") as f:
+            f.write(",".join(cells) + "\n")
+
+    def close(self):
+        pass
+
+
+def _resumable(out: Path) -> dict | None:
+    """The state of a run folder that can be resumed, None for an empty or new folder; refuses the rest."""
+    legacy = [n for n in ("best.zip", "checkpoint.zip") if (out / n).exists()]
+    if legacy:
+        raise RunExists(f"{out} holds a run written by an older tactile_tutorial ({', '.join(legacy)}: SB3 zips, "
+                        "which unpickle on load); convert it with `python -m tactile_tutorial convert "
+                        f"{out}`, or train into a new folder, or pass overwrite=True (--overwrite) to start again")
+    if not (out / runs.STATE).exists():
+        if (out / runs.MODEL_CARD).exists():
+            raise RunExists(f"{out} holds a model card but no {runs.STATE}: it is not a run this version can "
+                            "resume; use a new folder or pass overwrite=True (--overwrite)")
+        if out.exists():
+            runs.clear_run(out)  # logs of a run killed before its first checkpoint: nothing was committed
+        return None
+    state = runs.read_state(out)
+    if not state.get("checkpoint") or "config" not in state:
+        raise RunExists(f"{out} holds a finished run without a resumable checkpoint (a shipped or converted run); "
+                        "use a new folder, or pass overwrite=True (--overwrite) to replace it")
+    return state
+
+
+def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, verbose: int = 0,
+          overwrite: bool = False):
+    """Train one arm into ``out_dir``, resuming from its last checkpoint if it holds one; returns the model.
+
+    A checkpoint (``checkpoints.write``) is taken at every ``checkpoint_every`` steps, after PPO's update, and
+    at the end: the weights, Adam, the normalisation statistics and everything a resumed run needs to continue
+    *exactly* (every training env's physics and RNG mid-episode, the torch and numpy RNGs, the pending log
+    values). ``state.json``, renamed into place last, points at the latest checkpoint and the best one; a kill
+    at any instant leaves the previous consistent state. A folder holding a run that cannot be resumed (a
+    finished or shipped one) is refused unless ``overwrite``.
+    """
+    from tactile_tutorial import checkpoints
+
     torch = require("torch", purpose="training PPO")
     sb3 = require("stable_baselines3", purpose="training PPO")
-    PPO, BaseCallback, configure = sb3.PPO, sb3.common.callbacks.BaseCallback, sb3.common.logger.configure
+    PPO, BaseCallback = sb3.PPO, sb3.common.callbacks.BaseCallback
+    Logger, TensorBoard = sb3.common.logger.Logger, sb3.common.logger.TensorBoardOutputFormat
     DummyVecEnv, VecNormalize = sb3.common.vec_env.DummyVecEnv, sb3.common.vec_env.VecNormalize
 
     torch.set_num_threads(1)  # with 2 threads and a second busy process PPO fell from 1,700 to 61 steps/s
     out = Path(out_dir)
+    if overwrite and out.exists():
+        runs.clear_run(out)
+    saved = _resumable(out)
     out.mkdir(parents=True, exist_ok=True)
-    state_path = out / runs.STATE
+    if saved is not None and {**saved["config"], "total_steps": None} != {**config.to_json(), "total_steps": None}:
+        raise ValueError(f"{out} holds a run with another config; use a new folder or the same config "
+                         f"(only total_steps may change).\nsaved: {saved['config']}\nasked: {config.to_json()}")
     venv = DummyVecEnv([make_env(config, i) for i in range(config.n_envs)])
-    resumed = state_path.exists() and (out / runs.CHECKPOINT).exists()
     normalized = config.normalize_reward or config.normalize_observation  # a VecNormalize wraps the envs
-    if resumed:
-        state = json.loads(state_path.read_text())
-        same = {**state["config"], "total_steps": None} == {**config.to_json(), "total_steps": None}
-        if not same:  # a longer total is allowed: the run is extended
-            raise ValueError(f"{out} holds a run with another config; use a new folder or the same config "
-                             "(only total_steps may change).\n"
-                             f"saved: {state['config']}\nasked: {config.to_json()}")
-        if normalized:
-            venv = VecNormalize.load(str(runs.stats_path(out / runs.CHECKPOINT)), venv)
-        model = PPO.load(out / runs.CHECKPOINT, env=venv, device="cpu")
-        runs.truncate_csv(out / runs.EPISODES, state["steps"])
-        runs.truncate_csv(out / runs.VALIDATION, state["steps"])
-    else:
-        state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0,
-                 "versions": versions()}
-        if normalized:
-            venv = VecNormalize(venv, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
-                                gamma=config.gamma)
-        lr = config.learning_rate
-        model = PPO(
-            "MlpPolicy", venv, n_steps=config.n_steps, batch_size=config.batch_size, n_epochs=config.n_epochs,
-            learning_rate=LinearSchedule(lr), gamma=config.gamma, gae_lambda=config.gae_lambda,
-            clip_range=config.clip_range, ent_coef=config.ent_coef, seed=config.seed, device="cpu",
-            policy_kwargs=dict(net_arch=list(config.net_arch), log_std_init=config.log_std_init), verbose=verbose,
-        )
-    state["config"] = config.to_json()
-    model.set_logger(configure(str(out), ["csv", "tensorboard"] + (["stdout"] if verbose else [])))
+    if normalized:
+        venv = VecNormalize(venv, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
+                            gamma=config.gamma)
+    model = PPO(
+        "MlpPolicy", venv, n_steps=config.n_steps, batch_size=config.batch_size, n_epochs=config.n_epochs,
+        learning_rate=LinearSchedule(config.learning_rate), gamma=config.gamma, gae_lambda=config.gae_lambda,
+        clip_range=config.clip_range, ent_coef=config.ent_coef, seed=config.seed, device="cpu",
+        policy_kwargs=dict(net_arch=list(config.net_arch), log_std_init=config.log_std_init), verbose=verbose,
+        stats_window_size=STATS_WINDOW,
+    )
     vecnorm = venv if normalized else None
+    base_envs = [monitor for monitor in venv.venv.envs] if normalized else list(venv.envs)
+    state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0, "versions": versions(), "checkpoint": None,
+             "best": None, "logs": {}}
+    sums = [dict() for _ in range(config.n_envs)]
+    pending = {}
+    if saved is not None:
+        state.update(saved)
+        saved_checkpoint = checkpoints.read(out / saved["checkpoint"], resume=True)
+        for name, size in saved["logs"].items():  # rows written after the checkpoint are written again
+            if (out / name).exists():
+                os.truncate(out / name, min(size, (out / name).stat().st_size))
+        sums, pending = _restore(model, vecnorm, base_envs, saved_checkpoint)
+    state["config"] = config.to_json()
+    progress = type("ProgressWriter", (ProgressCSV, sb3.common.logger.KVWriter), {})(out / runs.PROGRESS)
+    logger = Logger(str(out), [progress, TensorBoard(str(out))])
+    model.set_logger(logger)
+    for key, pair in pending.get("values", {}).items():  # the last update's train/* values, not yet dumped
+        logger.name_to_value[key] = _scalar(pair)
+        if key in pending["counts"]:
+            logger.name_to_count[key] = pending["counts"][key]
+        if key in pending["excluded"]:
+            logger.name_to_excluded[key] = tuple(pending["excluded"][key] or ())
 
     class EpisodeLog(BaseCallback):
         """Sums every reward term per episode and writes one CSV row per finished episode."""
 
         def _on_training_start(self):
-            self.sums = [dict() for _ in range(config.n_envs)]
             self.file = open(out / runs.EPISODES, "a", newline="")
             self.writer = None
             self.recent = []
@@ -225,18 +314,18 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         def _on_step(self):
             for i, (info, done) in enumerate(zip(self.locals["infos"], self.locals["dones"])):
                 for name, value in info.get("reward_terms", {}).items():
-                    self.sums[i][name] = self.sums[i].get(name, 0.0) + value
+                    sums[i][name] = sums[i].get(name, 0.0) + value
                 if done:
                     row = {"step": self.num_timesteps, "object": info["object"],
-                           "return": sum(self.sums[i].values()), "is_success": int(info["is_success"]),
-                           "physics_error": int(info["physics_error"]), **self.sums[i]}
+                           "return": sum(sums[i].values()), "is_success": int(info["is_success"]),
+                           "physics_error": int(info["physics_error"]), **sums[i]}
                     if self.writer is None:
                         self.writer = csv.DictWriter(self.file, fieldnames=list(row))
                         if self.file.tell() == 0:
                             self.writer.writeheader()
                     self.writer.writerow(row)
                     self.recent.append(row)
-                    self.sums[i] = {}
+                    sums[i] = {}
             return True
 
         def _on_rollout_end(self):
@@ -253,26 +342,39 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     started, base_wall = time.time(), state["wall_time"]
 
     def checkpoint():
-        """Validate, keep the best, and write the periodic checkpoint, all atomically."""
+        """Validate, write the checkpoint, then state.json (the commit), then drop unreferenced checkpoints."""
         state["steps"] = int(model.num_timesteps)
         state["wall_time"] = base_wall + time.time() - started
+        folder = f"{runs.CHECKPOINTS}/{checkpoints.step_name(state['steps'])}"
         if config.n_validation:
-            val = validate(LearnedPolicy(model, vecnorm), config)
+            val = validate(LearnedPolicy(model.policy, vecnorm and checkpoints.Normalization.of(vecnorm)), config)
             mean = float(np.mean(list(val.values())))
             runs.append_csv(out / runs.VALIDATION, {"step": state["steps"], "mean": mean, **val})
             if mean > state["best_validation"]:
-                state["best_validation"], state["best_step"] = mean, state["steps"]
-                _atomic_save(model, vecnorm, out / Path(runs.BEST).stem)
-        _atomic_save(model, vecnorm, out / Path(runs.CHECKPOINT).stem)
-        runs.atomic_write_text(state_path, json.dumps(state, indent=1))
+                state["best_validation"], state["best_step"], state["best"] = mean, state["steps"], folder
+        elif state["best"] is None or state.get("best_step") != state["steps"]:
+            state["best"], state["best_step"] = folder, state["steps"]  # no validation: the latest is the best
+        arrays, extra = _snapshot(model, vecnorm, base_envs, sums)
+        meta = {"step": state["steps"], "config": state["config"], "versions": state["versions"],
+                "observation_shape": list(venv.observation_space.shape),
+                "action_shape": list(venv.action_space.shape)}
+        checkpoints.write(out / folder, meta, model.policy.state_dict(), model.policy.optimizer.state_dict(),
+                          vecnorm and checkpoints.Normalization.of(vecnorm), arrays, extra,
+                          {"torch": torch.get_rng_state()})
+        state["checkpoint"] = folder
+        state["logs"] = {name: (out / name).stat().st_size for name in (runs.EPISODES, runs.VALIDATION, runs.PROGRESS)
+                         if (out / name).exists()}
+        runs.atomic_write_text(out / runs.STATE, json.dumps(state, indent=1))
+        runs.drop_unreferenced_checkpoints(out, state)
 
     class Checkpoints(BaseCallback):
-        """Checkpoint at every multiple of ``checkpoint_every`` steps (checked after each rollout)."""
+        """Checkpoint when a multiple of ``checkpoint_every`` steps has passed, at the start of the next rollout:
+        after PPO's update on the last one, so a resumed run makes the same updates."""
 
         def _on_step(self):
             return True
 
-        def _on_rollout_end(self):
+        def _on_rollout_start(self):
             if self.num_timesteps // config.checkpoint_every > state["steps"] // config.checkpoint_every:
                 checkpoint()
 
@@ -285,6 +387,86 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
             checkpoint()
     venv.close()
     return model
+
+
+def convert_run(run_dir: str | Path) -> Path:
+    """Convert a run folder of an older version (``best.zip`` + ``best_vecnormalize.pkl``, SB3 zips that
+    unpickle on load) into this version's checkpoint format, in place; returns the best checkpoint's folder.
+
+    Only the best checkpoint is converted (the run is finished: it cannot be resumed); nothing in the old files
+    is executed (``checkpoints.convert_sb3``). The old files are removed once the new checkpoint and
+    ``state.json`` are written.
+    """
+    from tactile_tutorial import checkpoints
+
+    run_dir = Path(run_dir)
+    state = runs.read_state(run_dir)
+    legacy = run_dir / "best.zip"
+    if not legacy.exists():
+        raise FileNotFoundError(f"{run_dir} holds no best.zip: nothing to convert")
+    config = TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in state["config"].items()})
+    env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
+    folder = f"{runs.CHECKPOINTS}/{checkpoints.step_name(state['best_step'])}"
+    meta = {"step": state["best_step"], "config": state["config"], "versions": state["versions"],
+            "observation_shape": list(env.observation_space.shape), "action_shape": list(env.action_space.shape)}
+    checkpoints.convert_sb3(legacy, run_dir / "best_vecnormalize.pkl", run_dir / folder, meta)
+    state.update(best=folder, checkpoint=None)
+    runs.atomic_write_text(run_dir / runs.STATE, json.dumps(state, indent=1))
+    for name in ("best.zip", "best_vecnormalize.pkl", "checkpoint.zip", "vecnormalize.pkl"):
+        (run_dir / name).unlink(missing_ok=True)
+    return run_dir / folder
+
+
+# SB3 keeps a run's place in its stream of rollouts in attributes it offers no public API for; these two
+# functions are the one place that reads and writes them (the rest of the package never touches SB3's state).
+def _snapshot(model, vecnorm, base_envs, sums) -> tuple[dict, dict]:
+    """What a resumed run needs beyond the weights: arrays (``resume.npz``) and JSON (``resume.json``)."""
+    import random
+
+    kind, keys, pos, has_gauss, gauss = np.random.get_state()
+    arrays = {"last_obs": np.asarray(model._last_obs), "last_episode_starts": np.asarray(model._last_episode_starts),
+              "numpy_keys": keys}
+    logger = model.logger
+    extra = {"num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates),
+             "numpy_rng": [kind, int(pos), int(has_gauss), float(gauss)], "python_rng": _jsonable(random.getstate()),
+             "envs": [monitor.unwrapped.get_state() for monitor in base_envs],
+             "monitor_rewards": [[float(r) for r in monitor.rewards] for monitor in base_envs],
+             "episode_sums": sums, "ep_info_buffer": [{k: float(v) for k, v in e.items()} for e in model.ep_info_buffer],
+             "ep_success_buffer": [bool(v) for v in model.ep_success_buffer],
+             "logger": {"values": {k: _scalar_json(v) for k, v in logger.name_to_value.items()},
+                        "counts": dict(logger.name_to_count), "excluded": dict(logger.name_to_excluded)}}
+    return arrays, extra
+
+
+def _restore(model, vecnorm, base_envs, saved) -> tuple[list, dict]:
+    import random
+
+    torch = require("torch", purpose="resuming training")
+    model.policy.load_state_dict(saved["policy"])
+    model.policy.optimizer.load_state_dict(saved["optimizer"])
+    if vecnorm is not None:
+        saved["normalization"].restore(vecnorm)
+    extra, arrays = saved["resume_json"], saved["resume_arrays"]
+    model.num_timesteps, model._n_updates = extra["num_timesteps"], extra["n_updates"]
+    model._last_obs, model._last_episode_starts = arrays["last_obs"], arrays["last_episode_starts"]
+    for monitor, env_state, rewards in zip(base_envs, extra["envs"], extra["monitor_rewards"]):
+        monitor.unwrapped.set_state(env_state)
+        monitor.rewards, monitor.needs_reset = list(rewards), False
+    model.ep_info_buffer = deque(extra["ep_info_buffer"], maxlen=STATS_WINDOW)
+    model.ep_success_buffer = deque(extra["ep_success_buffer"], maxlen=STATS_WINDOW)
+    kind, pos, has_gauss, gauss = extra["numpy_rng"]
+    np.random.set_state((kind, arrays["numpy_keys"], pos, has_gauss, gauss))
+    random.setstate(_tupled(extra["python_rng"]))
+    torch.set_rng_state(saved["rng"]["torch"])
+    return extra["episode_sums"], extra["logger"]
+
+
+def _jsonable(value):
+    return [_jsonable(v) for v in value] if isinstance(value, (tuple, list)) else value
+
+
+def _tupled(value):
+    return tuple(_tupled(v) for v in value) if isinstance(value, list) else value
 
 
 class LinearSchedule:

@@ -7,6 +7,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).parents[1]
 PACKAGE = ROOT / "tactile_tutorial"
+STRINGS = re.compile(r"\"[^\"]*\"|'[^']*'")
+ALLOWED = {("tactile_tutorial/training.py", f"model.{name}") for name in ("_last_obs", "_last_episode_starts",
+                                                                           "_n_updates")}
+"""SB3 keeps a run's place in its rollout stream in these and offers no public API to restore it: training's
+``_snapshot``/``_restore`` are the one place that touches them, so a resumed run continues exactly."""
 PRIVATE = re.compile(r"(?<![\w.])(?!self\b|cls\b)([A-Za-z_]\w*(?:\.\w+)*)\.(_[a-z]\w*)\b")
 
 
@@ -22,13 +27,14 @@ def test_no_code_reads_another_objects_private_attributes():
     offenders = []
     for name, text in sources():
         for line in text.splitlines():
-            code = line.split("#")[0]
+            code = STRINGS.sub('""', line).split("#")[0]
             if code.lstrip().startswith(("from ", "import ")):
                 continue  # importing a private module of the same package (exercises._check) is not state
             for base, attribute in PRIVATE.findall(code):
                 if base.split(".")[0] in ("np", "mujoco", "os", "sys"):
                     continue
-                offenders.append(f"{name}: {base}.{attribute}")
+                if (name, f"{base}.{attribute}") not in ALLOWED:
+                    offenders.append(f"{name}: {base}.{attribute}")
     assert not offenders, offenders
 
 

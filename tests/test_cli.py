@@ -19,8 +19,8 @@ def captured(monkeypatch):
     """``training.train`` replaced by one that records the config it was given instead of training."""
     seen = {}
 
-    def fake_train(config, out, progress_bar=True):
-        seen.update(config=config, out=out, progress_bar=progress_bar)
+    def fake_train(config, out, progress_bar=True, overwrite=False):
+        seen.update(config=config, out=out, progress_bar=progress_bar, overwrite=overwrite)
 
     monkeypatch.setattr(training, "train", fake_train)
     return seen
@@ -138,7 +138,7 @@ def test_the_module_docstring_keeps_the_example_commands(capsys):
         main(["--help"])
     out = capsys.readouterr().out
     for command in ("train --touch on --seed 0 --steps 250000 --out runs/touch_seed0",
-                    "evaluate runs/touch_seed0/best.zip --trials 100",
+                    "evaluate runs/touch_seed0 --trials 100",
                     "reproduce --seeds 0 1 2 --steps 250000 --out assets/checkpoints",
                     "results --out assets/checkpoints"):
         assert f"python -m tactile_tutorial {command}" in out
@@ -237,28 +237,28 @@ def test_bad_input_exits_with_a_message_naming_the_flag(argv, expected, capsys, 
 
 def test_evaluate_needs_the_runs_state(tmp_path, capsys):
     run = tmp_path / "loose"
-    run.mkdir()
-    (run / "best.zip").write_bytes(b"")
-    message = error_of(["evaluate", str(run / "best.zip")], capsys)
+    (run / "checkpoints" / "step_000000256").mkdir(parents=True)
+    message = error_of(["evaluate", str(run / "checkpoints" / "step_000000256")], capsys)
     assert message.startswith("error: ") and str(run) in message and "state.json" in message
     assert "evaluate reads the run's arm and env arguments" in message
-    message = error_of(["evaluate", str(tmp_path / "missing.zip")], capsys)
-    assert "missing.zip" in message and "does not exist" in message
+    message = error_of(["evaluate", str(tmp_path / "missing")], capsys)
+    assert "missing" in message and "does not exist" in message
     # a --touch that disagrees with the run's own arm is refused before anything loads
-    (run / "state.json").write_text(json.dumps({"config": {"touch": True, "env_kwargs": {}}}))
+    (run / "state.json").write_text(json.dumps({"config": {"touch": True, "env_kwargs": {}},
+                                                "best": "checkpoints/step_000000256"}))
     message = error_of(["evaluate", str(run), "--touch", "off"], capsys)
     assert "--touch off disagrees with" in message and "touch on" in message
 
 
 def test_results_without_state_is_a_one_line_error(tmp_path, capsys):
     (tmp_path / "touch_seed0").mkdir()
-    (tmp_path / "touch_seed0" / "best.zip").write_bytes(b"")
+    (tmp_path / "touch_seed0" / "episodes.csv").write_text("")
     message = error_of(["results", "--out", str(tmp_path), "--jobs", "1"], capsys)
-    assert message.startswith("error: ") and "state.json" in message and "touch_seed0" in message
+    assert message.startswith("error: ") and "state.json" in message and str(tmp_path) in message
 
 
 def test_library_value_errors_reach_the_user_as_one_line(monkeypatch, capsys):
-    def refuse(config, out, progress_bar=True):
+    def refuse(config, out, progress_bar=True, overwrite=False):
         raise ValueError(f"{out} holds a run with another config")
 
     monkeypatch.setattr(training, "train", refuse)
@@ -284,7 +284,7 @@ def test_reproduce_trains_every_arm_and_seed_then_passes_its_options_to_results(
             out = cmd[cmd.index("--out") + 1]
             started.append(cmd)
             (tmp_path / "checkpoints" / out.rsplit("/", 1)[1]).mkdir()
-            (tmp_path / "checkpoints" / out.rsplit("/", 1)[1] / "best.zip").write_bytes(b"")
+            (tmp_path / "checkpoints" / out.rsplit("/", 1)[1] / "state.json").write_text("{}")
             self.returncode = 0
 
         def poll(self):

@@ -184,14 +184,17 @@ def test_frames_are_recorded_where_asked():
 
 # ------------------------------------------------------------------------------------------ run folder
 def test_the_run_folder_layout(tmp_path):
-    assert runs.stats_path(tmp_path / "checkpoint.zip").name == "vecnormalize.pkl"
-    assert runs.stats_path(tmp_path / "best").name == "best_vecnormalize.pkl"
     assert runs.run_name(False, 2) == "no_touch_seed2"
     with pytest.raises(FileNotFoundError, match="holds no state.json"):
         runs.read_state(tmp_path)
     runs.atomic_write_text(tmp_path / "state.json", "{not json")
     with pytest.raises(ValueError, match="not valid JSON"):
         runs.read_state(tmp_path)
+    runs.atomic_write_text(tmp_path / "state.json", json.dumps({"best": "checkpoints/step_000000256"}))
+    assert runs.checkpoint_dir(tmp_path) == runs.resolve_checkpoint(tmp_path) == tmp_path / "checkpoints/step_000000256"
+    assert runs.run_of(runs.checkpoint_dir(tmp_path)) == tmp_path
+    with pytest.raises(FileNotFoundError, match="names no checkpoint checkpoint"):
+        runs.checkpoint_dir(tmp_path, "checkpoint")
     runs.append_csv(tmp_path / "v.csv", {"step": 1, "mean": 0.5})
     runs.append_csv(tmp_path / "v.csv", {"step": 2, "mean": 0.7})
     runs.truncate_csv(tmp_path / "v.csv", 1)
@@ -209,9 +212,10 @@ def test_load_runs_refuses_a_changed_checkpoint(tmp_path):
     shutil.copy("assets/checkpoints/results.json", tmp_path)
     results, cards = runs.load_runs(tmp_path)
     assert sorted(cards["touch"]) == results["seeds"] == [0, 1, 2]
-    with open(tmp_path / "touch_seed1" / "best.zip", "ab") as f:
+    best = runs.checkpoint_dir(tmp_path / "touch_seed1")
+    with open(best / "policy.pth", "ab") as f:
         f.write(b"changed")
-    with pytest.raises(ValueError, match="touch_seed1/best.zip has sha256"):
+    with pytest.raises(ValueError, match="touch_seed1/checkpoints/step_.*/policy.pth has changed"):
         runs.load_runs(tmp_path)
     (tmp_path / "no_touch_seed2" / "model_card.json").unlink()
     with pytest.raises(FileNotFoundError, match="no_touch_seed2/model_card.json"):

@@ -23,15 +23,16 @@ def sample(outcomes):
 def test_a_shipped_run_reproduces_its_model_card(name):
     run = SHIPPED / name
     card = json.loads((run / runs.MODEL_CARD).read_text())
-    assert runs.sha256(run / card["checkpoint"]) == card["sha256"]
+    assert run / card["checkpoint"] == runs.checkpoint_dir(run, "best")
     config = card["config"]
     env = TactileGraspEnv(object="all", touch=config["touch"], **config["env_kwargs"])
-    policy = load_policy(run / card["checkpoint"], env)
+    policy = load_policy(run / card["checkpoint"], env, expected_digest=card["sha256"])  # verified before read
     for obj, outcomes in card["evaluation"]["outcomes"].items():
         for seed in sample(outcomes):
             got = evaluate(policy, env, [obj], n_trials=1, seed=seed)[obj][0]
             assert got == bool(outcomes[seed]), f"{name}, {obj}, seed {seed}: {got}, card says {outcomes[seed]}"
 
 
-def test_every_run_is_sampled():
+def test_every_run_is_sampled_and_ships_no_pickles():
     assert len(RUNS) == 6
+    assert not [p for p in SHIPPED.rglob("*") if p.suffix in (".zip", ".pkl")], "shipped files that unpickle"

@@ -22,12 +22,18 @@ def run(tmp_path_factory):
 
 
 def test_a_run_leaves_checkpoints_logs_and_no_temporary_files(run):
+    from tactile_tutorial import checkpoints, runs
+
     names = {p.name for p in run.iterdir()}
-    assert {"checkpoint.zip", "vecnormalize.pkl", "best.zip", "state.json", "episodes.csv", "progress.csv",
-            "validation.csv"} <= names
-    assert not [n for n in names if ".tmp" in n]
+    assert {"checkpoints", "state.json", "episodes.csv", "progress.csv", "validation.csv"} <= names
+    assert not [p for p in run.rglob("*") if ".tmp" in p.name or p.suffix in (".zip", ".pkl")]
     state = json.loads((run / "state.json").read_text())
     assert state["steps"] == 512 and state["versions"]["torch"].startswith("2.13.0")
+    kept = sorted(p.name for p in (run / "checkpoints").iterdir())
+    assert kept == sorted({state["checkpoint"].split("/")[1], state["best"].split("/")[1]})
+    manifest = checkpoints.verify(runs.checkpoint_dir(run, "checkpoint"))
+    assert set(manifest["files"]) == {"policy.pth", "optimizer.pth", "normalization.npz", "resume.npz",
+                                      "resume.json", "rng.pth"} and manifest["step"] == 512
     with open(run / "episodes.csv") as f:
         rows = list(csv.DictReader(f))
     assert rows and {"return", "is_success", "contact", "hand_displacement", "lift", "success"} <= set(rows[0])
@@ -53,15 +59,15 @@ def test_resume_refuses_a_different_config(run):
 
 def test_loading_a_checkpoint_into_the_other_arm_says_which_shapes(run):
     with pytest.raises(ObservationMismatch, match=r"\(126,\) \(touch arm\).*\(27,\)"):
-        load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=False))
-    assert load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=True)) is not None
+        load_policy(run, TactileGraspEnv(object="column", touch=False))
+    assert load_policy(run, TactileGraspEnv(object="column", touch=True)) is not None
 
 
 def test_a_no_touch_checkpoint_is_named_as_such(tmp_path):
     run = tmp_path / "no_touch"
     train(TrainConfig(touch=False, seed=0, **TINY), run, progress_bar=False)
     with pytest.raises(ObservationMismatch, match=r"\(27,\) \(no-touch arm\).*\(126,\).*touch=False"):
-        load_policy(run / "best.zip", TactileGraspEnv(object="column", touch=True))
+        load_policy(run, TactileGraspEnv(object="column", touch=True))
 
 
 def test_bad_config_is_rejected():
@@ -142,9 +148,78 @@ def test_a_run_on_normalised_observations_loads_as_a_policy_on_raw_ones(tmp_path
 
     train(TrainConfig(touch=False, seed=0, normalize_observation=True, **TINY), tmp_path, progress_bar=False)
     env = TactileGraspEnv(object="column", touch=False)
-    policy = load_policy(tmp_path / "best.zip", env)
-    assert isinstance(policy, LearnedPolicy) and policy.vecnorm.norm_obs
+    policy = load_policy(tmp_path, env)
+    assert isinstance(policy, LearnedPolicy) and policy.normalization.norm_obs
     obs, _ = env.reset(seed=0)
     action, _ = policy.predict(obs)
-    expected, _ = policy.model.predict(policy.vecnorm.normalize_obs(obs), deterministic=True)
+    expected, _ = policy.model.predict(policy.normalization.normalize_obs(obs), deterministic=True)
     assert np.array_equal(action, expected) and np.array_equal(policy(obs, env), expected)
+    assert not np.array_equal(policy.model.predict(obs, deterministic=True)[0], expected), "it normalises"
+
+
+def test_loading_checks_every_file_and_never_unpickles(run, tmp_path):
+    """A checkpoint is verified before it is read; a changed byte, a missing file, a wrong digest and an SB3
+    zip are each a clear error naming the file; a crafted torch file that would run code is refused."""
+    import pickle
+    import shutil
+
+    from tactile_tutorial import checkpoints, runs
+
+    env = TactileGraspEnv(object="column", touch=True)
+    good = runs.checkpoint_dir(run, "best")
+    digest = checkpoints.digest(good)
+    load_policy(good, env, expected_digest=digest)
+    with pytest.raises(checkpoints.CheckpointError, match="model card says"):
+        load_policy(good, env, expected_digest="0" * 64)
+    copy = tmp_path / "copy"
+    shutil.copytree(good, copy)
+    with open(copy / "normalization.npz", "ab") as f:
+        f.write(b"x")
+    with pytest.raises(checkpoints.CheckpointError, match="normalization.npz has changed"):
+        load_policy(copy, env)
+    shutil.rmtree(copy)
+    shutil.copytree(good, copy)
+    (copy / "policy.pth").unlink()
+    with pytest.raises(checkpoints.CheckpointError, match="policy.pth is listed.*but missing"):
+        load_policy(copy, env)
+
+    class Payload:  # what an attacker puts in a checkpoint: unpickling it runs a command
+        def __reduce__(self):
+            return (print, ("PWNED",))
+
+    shutil.rmtree(copy)
+    shutil.copytree(good, copy)
+    (copy / "policy.pth").write_bytes(pickle.dumps({"weights": Payload()}))
+    manifest = json.loads((copy / "manifest.json").read_text())
+    manifest["files"]["policy.pth"] = checkpoints._sha256(copy / "policy.pth")  # a consistent forgery
+    (copy / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(checkpoints.CheckpointError, match="not a weights-only torch file"):
+        load_policy(copy, env)
+    (tmp_path / "old.zip").write_bytes(b"PK")
+    with pytest.raises(checkpoints.CheckpointError, match="SB3 .zip.*convert"):
+        load_policy(tmp_path / "old.zip", env)
+    with pytest.raises(checkpoints.CheckpointError, match="does not exist"):
+        load_policy(tmp_path / "nothing", env)
+
+
+def test_converting_an_older_run_refuses_a_statistics_file_that_would_run_code(tmp_path):
+    import pickle
+
+    from tactile_tutorial import checkpoints
+
+    class Payload:
+        def __reduce__(self):
+            import os
+            return (os.system, ("echo PWNED",))
+
+    (tmp_path / "best_vecnormalize.pkl").write_bytes(pickle.dumps(Payload()))
+    import zipfile
+
+    import torch
+
+    with zipfile.ZipFile(tmp_path / "best.zip", "w") as archive:
+        with archive.open("policy.pth", "w") as f:
+            torch.save({"w": torch.zeros(1)}, f)
+    with pytest.raises(checkpoints.CheckpointError, match="names posix.system.*refused"):
+        checkpoints.convert_sb3(tmp_path / "best.zip", tmp_path / "best_vecnormalize.pkl", tmp_path / "out", {})
+    assert not (tmp_path / "out").exists()

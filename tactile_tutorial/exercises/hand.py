@@ -5,14 +5,14 @@ import mujoco
 import numpy as np
 
 from tactile_tutorial.exercises._check import _check_cases
-from tactile_tutorial.objects import SHAPES, ObjectShape, geom_volume
+from tactile_tutorial.objects import SHAPES, VOLUMES
 
 GEOM_TYPES = ("sphere", "capsule", "cylinder", "ellipsoid", "box")
 
 
 def geom_volume_reference(geom: str, size) -> float:
     """Volume (m^3) of a MuJoCo geom of type ``geom`` from its ``size`` (half-sizes, radius, half-length)."""
-    return float(geom_volume(ObjectShape("exercise", geom, tuple(float(s) for s in size), 0.0)))
+    return float(VOLUMES[geom](tuple(float(s) for s in size)))   # objects.geom_volume's formulas
 
 
 def mujoco_volume(geom: str, size) -> float:
