@@ -18,7 +18,7 @@ if not os.environ.get("MUJOCO_GL", "").strip():
     os.environ["MUJOCO_GL"] = DEFAULT_BACKEND
 
 try:
-    import mujoco  # noqa: F401  (reads MUJOCO_GL now, so a bad value fails here, with the fix)
+    import mujoco  # reads MUJOCO_GL now, so a bad value fails here, with the fix
 except RuntimeError as exc:
     if "MUJOCO_GL" not in str(exc):
         raise
@@ -26,3 +26,14 @@ except RuntimeError as exc:
         f"MUJOCO_GL={os.environ.get('MUJOCO_GL')!r} is invalid (mujoco: {exc}): allowed: egl (headless, the "
         "package's default: unset MUJOCO_GL or `export MUJOCO_GL=egl`), glfw (needs a screen) or osmesa (needs "
         "libOSMesa); osmesa and glfw do not work headless here") from None
+
+# MuJoCo prints each warning (e.g. "the simulation is unstable") AND appends it to MUJOCO_LOG.TXT in the current
+# directory, which for a notebook is the reader's notebooks/ folder. Keep the printout, drop the file
+# (process-wide, like MUJOCO_GL; set mujoco.MjLogConfig yourself afterwards to log to a file of your choice).
+if hasattr(mujoco, "MjLogConfig"):
+    _log = mujoco.MjLogConfig.get()
+    _log.logto_file = False
+    _log.set()
+    del _log
+else:  # a MuJoCo without the log configuration: a warning handler replaces the default (print + file)
+    mujoco.set_mju_user_warning(lambda message: print(f"WARNING: {message}", file=sys.stderr))

@@ -324,6 +324,13 @@ def _check_env(config: TrainConfig) -> None:
 
 def cmd_train(args) -> None:
     config = config_from_args(args)
+    out = Path(args.out)
+    state = runs.read_state(out) if (out / runs.STATE).exists() and not args.overwrite else None
+    if state and state.get("checkpoint") and state.get("steps", 0) >= config.total_steps:
+        print(f"{out} is complete at {state['steps']} steps: nothing to do (a larger --steps extends it, "
+              "--overwrite trains it again)")
+    elif state and state.get("checkpoint"):
+        print(f"resuming {out} from its checkpoint at step {state['steps']}", flush=True)
     training.train(config, args.out, progress_bar=not args.no_progress, overwrite=args.overwrite)
     print(f"trained {args.out}")
 
@@ -346,6 +353,9 @@ def cmd_evaluate(args) -> None:
     checkpoint = runs.resolve_checkpoint(args.checkpoint)  # a run folder: its best checkpoint
     if not checkpoint.exists():
         raise FileNotFoundError(f"checkpoint {str(checkpoint)!r} does not exist")
+    if checkpoint.is_dir() and checkpoint.parent.name != runs.CHECKPOINTS and not (checkpoint / "manifest.json").exists():
+        raise FileNotFoundError(f"{checkpoint} is neither a run folder (it holds no {runs.STATE}) nor a checkpoint "
+                                "folder (it holds no manifest.json)")
     run_dir = runs.run_of(checkpoint)
     try:
         state = runs.read_state(run_dir)
@@ -365,6 +375,7 @@ def cmd_evaluate(args) -> None:
     model = load_policy(checkpoint, env, expected_digest=expected)
     _one_thread()
     table = success_table({"run": evaluate(model, env, OBJECT_NAMES, n_trials=args.trials)})["run"]
+    print(f"{checkpoint} ({'digest checked against ' + str(card_path) if expected else 'no model card: digest not checked'})")
     for name, row in table.items():
         print(f"{name:10s} {row['rate']:6.1%}  [{row['low']:.1%}, {row['high']:.1%}]  n={row['n']}")
 
@@ -420,8 +431,10 @@ def cmd_reproduce(args) -> None:
 
 def cmd_results(args) -> None:
     """Evaluate every run in ``--out`` plus the scripted baselines and information bounds; write the table."""
-    _one_thread()
     out = Path(args.out)
+    if getattr(args, "tabulate", False):
+        return tabulate(out)
+    _one_thread()
     found = sorted(p for p in out.glob("*_seed*") if (p / runs.STATE).exists())
     if not found:
         _fail(f"no trained runs (folders *_seed* with a {runs.STATE}) in {out}")
@@ -439,6 +452,15 @@ def cmd_results(args) -> None:
     baselines = baseline_rows(args.trials, n_fit=args.bound_fit)
     write_results(out, cards, baselines, train_time=getattr(args, "train_time", None),
                   eval_time=eval_time, total_time=time.time() - started)
+
+
+def tabulate(out: Path) -> None:
+    """Rewrite the table from the model cards (each checked against its checkpoint) and the baselines of the last
+    ``results`` run, evaluating nothing: for a change to the table's statistics or layout."""
+    previous, cards = runs.load_runs(out)
+    write_results(out, [c for arm in cards.values() for c in arm.values()], previous["baselines"],
+                  train_time=previous.get("train_time_s"), eval_time=previous["eval_time_s"],
+                  total_time=previous["total_time_s"])
 
 
 # ---------------------------------------------------------------------------------------------------- parser
@@ -511,6 +533,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_reproduce)
     p = sub.add_parser("results", parents=[results_options],
                        help="evaluate every run in a folder, with baselines; write the table")
+    p.add_argument("--tabulate", action="store_true", help="evaluate nothing: rewrite the table from the model "
+                   "cards (checked against their checkpoints) and the last run's baselines and times")
     p.set_defaults(func=cmd_results)
     parser.commands = sub.choices  # {command: its parser}, for command_parsers
     return parser

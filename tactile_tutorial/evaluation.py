@@ -105,10 +105,16 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: s
     if want != got:
         shared = env.unwrapped.observation_spec.size_without_touch()
         arm = "no-touch" if want == (shared,) else "touch"  # both arms observe `shared`; touch adds to it
+        if (arm == "touch") == bool(env.unwrapped.touch):
+            fix = ("the env is that arm already, so its observation's layout differs from the checkpoint's: its "
+                   "slices, pads or stride changed since it was trained (build the env with the run's own "
+                   "env arguments, from its state.json)")
+        else:
+            fix = (f"load it into TactileGraspEnv(touch={arm == 'touch'}) with the same pads and stride, or pick the "
+                   "other arm's checkpoint")
         raise ObservationMismatch(
             f"checkpoint {path.name} expects observations of shape {want} ({arm} arm) but the env gives "
-            f"{got} (touch={env.unwrapped.touch}); load it into TactileGraspEnv(touch={arm == 'touch'}) with the "
-            "same pads and stride, or pick the other arm's checkpoint")
+            f"{got} (touch={env.unwrapped.touch}); {fix}")
     config = manifest["config"]
     policy = sb3.common.policies.ActorCriticPolicy(
         gym_spaces.Box(-np.inf, np.inf, want, np.float32), gym_spaces.Box(-1.0, 1.0, tuple(manifest["action_shape"]),

@@ -103,9 +103,9 @@ def object_names(object) -> list[str]:
         names = {"paper": list(PAPER_OBJECTS), "all": list(SHAPES)}.get(object, [object])
     else:
         names = list(object) if isinstance(object, (list, tuple)) else [object]
-    if not names or any(not isinstance(n, str) or n not in SHAPES for n in names):
+    if not names or len(set(map(str, names))) != len(names) or any(not isinstance(n, str) or n not in SHAPES for n in names):
         raise ValueError(f"object={object!r} is invalid: allowed: one of {list(SHAPES)}, a list of them, "
-                         "'paper' (column, capsule, ellipsoid, sphere) or 'all'")
+                         "'paper' (column, capsule, ellipsoid, sphere) or 'all', each name once")
     return names
 
 

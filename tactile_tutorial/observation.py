@@ -94,7 +94,23 @@ SLICES: tuple[Slice, ...] = (
 """the observation, in order."""
 
 TOUCH_ONLY = tuple(s.name for s in SLICES if s.touch)
-"""the slices only the touch arm has; everything else both arms observe."""
+"""the shipped slices only the touch arm has; everything else both arms observe (``touch_only()`` after
+``add_slice``)."""
+
+
+def add_slice(new: Slice) -> None:
+    """Append a slice to the observation (envs built afterwards observe it; checkpoints trained before do not
+    fit them, and ``load_policy`` says so)."""
+    global SLICES
+    if not isinstance(new, Slice) or any(s.name == new.name for s in SLICES):
+        raise ValueError(f"slice={new!r} is invalid: allowed: a Slice whose name is not one of "
+                         f"{[s.name for s in SLICES]}")
+    SLICES = SLICES + (new,)
+
+
+def touch_only() -> tuple[str, ...]:
+    """The slices only the touch arm has, now."""
+    return tuple(s.name for s in SLICES if s.touch)
 
 
 class ObservationSpec:
@@ -113,7 +129,8 @@ class ObservationSpec:
 
     def size_without_touch(self) -> int:
         """The size the no-touch arm's observation has for the same env."""
-        return sum(p.stop - p.start for name, p in self.positions.items() if name not in TOUCH_ONLY)
+        touch = {s.name for s in self.slices if s.touch}
+        return sum(p.stop - p.start for name, p in self.positions.items() if name not in touch)
 
     def reset(self) -> None:
         self.held = {s.name: np.zeros(self.positions[s.name].stop - self.positions[s.name].start)

@@ -14,6 +14,10 @@ import numpy as np
 DEFAULT_CMAP = "inferno"
 
 
+ARM_COLORS = {"touch": "C0", "no_touch": "C1"}
+"""one colour per arm in every notebook's figures: with touch blue, without touch orange."""
+
+
 def pad_extent(shape: tuple[int, int], pitch: float, stride: int = 1) -> list[float]:
     """``imshow`` extent (mm) that centres each taxel's pixel on its position on the pad.
 

@@ -21,7 +21,7 @@ from tactile_tutorial.evaluation import PAPER_TABLE, evaluate, load_policy, succ
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.information import information_bound
 from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.statistics import compare_arms, wilson_interval
+from tactile_tutorial.statistics import bootstrap_interval, compare_arms, mcnemar, wilson_interval
 from tactile_tutorial.training import TrainConfig
 
 SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
@@ -82,6 +82,26 @@ def baseline_rows(trials: int, n_fit: int = 600) -> dict[str, dict[str, float]]:
     return rows
 
 
+def outcome_matrix(arm_cards: list[dict], objects=OBJECT_NAMES) -> np.ndarray:
+    """(training runs, evaluation episodes) 0/1 outcomes of one arm's model cards, objects after one another,
+    runs in seed order (so two arms' matrices pair episode for episode)."""
+    ordered = sorted(arm_cards, key=lambda c: c["seed"])
+    return np.array([np.concatenate([c["evaluation"]["outcomes"][o] for o in objects]) for c in ordered], float)
+
+
+def paired_comparison(cards: list[dict]) -> dict | None:
+    """McNemar's test on the discordant episodes and two-level bootstrap intervals (``statistics``), when both
+    arms have the same seeds and episodes; None otherwise."""
+    by_arm = {arm: [c for c in cards if c["arm"] == arm] for arm in runs.ARMS}
+    if sorted(c["seed"] for c in by_arm["touch"]) != sorted(c["seed"] for c in by_arm["no_touch"]) or not by_arm["touch"]:
+        return None
+    a, b = outcome_matrix(by_arm["touch"]), outcome_matrix(by_arm["no_touch"])
+    if a.shape != b.shape:
+        return None
+    return {**mcnemar(a, b), "touch": bootstrap_interval(a), "no_touch": bootstrap_interval(b),
+            "difference": bootstrap_interval(a, paired_with=b)}
+
+
 def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eval_time, total_time) -> dict:
     """The comparison table across seeds, beside the paper's and the baselines, as JSON and Markdown."""
     results = {"arms": {}, "paper": PAPER_TABLE, "baselines": baselines,
@@ -106,6 +126,7 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
     k_t, n_t = sum(v["k"] for v in t.values()), sum(v["n"] for v in t.values())
     k_n, n_n = sum(v["k"] for v in nt.values()), sum(v["n"] for v in nt.values())
     results["touch_vs_no_touch"] = compare_arms(k_t, n_t, k_n, n_n)
+    results["paired"] = paired_comparison(cards)
     runs.atomic_write_text(out / runs.RESULTS_JSON, json.dumps(results, indent=1))
     header = "| | " + " | ".join(OBJECT_NAMES) + " |"
     lines = [f"Success over {results['trials_per_object']} seeded trials per object (seeds 0..."
@@ -124,7 +145,16 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
         lines.append(f"| {label} | " + " | ".join(pct(row[n]) for n in OBJECT_NAMES) + " |")
     c = results["touch_vs_no_touch"]
     lines.append(f"\nPooled over objects and seeds: touch {k_t}/{n_t}, no touch {k_n}/{n_n}; one-sided Fisher "
-                 f"p = {c['p_fisher']:.2g}, two-proportion z = {c['z']:.2f}, p = {c['p_two_proportion']:.2g}.")
+                 f"p = {c['p_fisher']:.2g}, two-proportion z = {c['z']:.2f}, p = {c['p_two_proportion']:.2g} (these "
+                 "treat the trials as independent; they are not).")
+    if results["paired"]:
+        pr = results["paired"]
+        lines.append(f"Paired over the same evaluation episodes (the arms' runs paired by training seed): touch alone "
+                     f"succeeded in {pr['a_only']}, no touch alone in {pr['b_only']}; exact one-sided McNemar p = "
+                     f"{pr['p_exact']:.2g}. Two-level bootstrap 95 % intervals (training runs and evaluation seeds "
+                     f"resampled): touch {pr['touch'][0]:.1%}–{pr['touch'][1]:.1%}, no touch "
+                     f"{pr['no_touch'][0]:.1%}–{pr['no_touch'][1]:.1%}, difference {100 * pr['difference'][0]:+.1f} to "
+                     f"{100 * pr['difference'][1]:+.1f} points.")
     for arm, label in (("touch", "with touch"), ("no_touch", "without touch")):
         arm_runs = results["runs"][arm]
         lines.append(f"Runs {label}: {min(arm_runs['wall_time_s']):.0f}–{max(arm_runs['wall_time_s']):.0f} s of training "

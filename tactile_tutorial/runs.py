@@ -160,6 +160,22 @@ def truncate_csv(path: str | Path, max_step: int) -> None:
     os.replace(tmp, path)
 
 
+def count_rows(path: str | Path) -> int:
+    """Data rows of a CSV log (lines after the header; 0 for a missing or empty file)."""
+    path = Path(path)
+    if not path.exists() or not path.stat().st_size:
+        return 0
+    return max(len(path.read_text().splitlines()) - 1, 0)
+
+
+def keep_rows(path: str | Path, rows: int) -> None:
+    """Cut a CSV log back to its header and first ``rows`` data rows (a resume's point), atomically. By rows, not
+    bytes: the progress log's header may have been rewritten with more columns since."""
+    lines = Path(path).read_text().splitlines()
+    if lines:
+        atomic_write_text(path, "".join(line + "\n" for line in lines[:rows + 1]))
+
+
 def load_logs(run_dir: str | Path) -> dict:
     """``{"episodes", "validation", "progress": {column: array} or None, "state": dict or None, "name", "dir"}``."""
     run_dir = Path(run_dir)

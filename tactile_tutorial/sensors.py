@@ -122,7 +122,7 @@ def sensor_from_dict(value) -> object:
     if unknown:
         raise ValueError(f"sensor {value!r} is invalid: unknown fields {unknown}; allowed: {sorted(pad_fields)}")
     value = {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
-    return cls(TaxelPadConfig(**value))
+    return cls(dataclasses.replace(cls().config, **value))  # the design's own defaults, then the dict's
 
 
 @dataclass(frozen=True)

@@ -89,3 +89,62 @@ def seed_permutation_test(rates_a, rates_b) -> float:
         total += 1
         count += pooled[mask].mean() - pooled[~mask].mean() >= observed - 1e-12
     return count / total
+
+
+def _outcome_matrix(name: str, outcomes) -> np.ndarray:
+    """``outcomes`` as a (training runs, evaluation seeds) 0/1 array."""
+    try:
+        array = np.asarray(outcomes, dtype=float)
+    except (TypeError, ValueError):
+        array = None
+    if array is None or array.ndim != 2 or array.size == 0 or not np.isin(array, (0.0, 1.0)).all():
+        raise ValueError(f"{name} is invalid: allowed: a (training runs, evaluation seeds) array of 0/1 outcomes")
+    return array
+
+
+def mcnemar(outcomes_a, outcomes_b) -> dict:
+    """The paired test: does arm a succeed more often than arm b *on the same episodes*?
+
+    Both arms play the same evaluation seeds (the same objects, placements and pose errors), so a trial of one
+    arm is paired with the same trial of the other; only the discordant pairs say which arm is better.
+    ``outcomes_*`` are (training runs, evaluation seeds) 0/1 arrays of equal shape (run k of a is paired with
+    run k of b). Returns the counts ``a_only`` (a succeeded, b failed) and ``b_only`` and the exact one-sided
+    p-value: the chance of ``a_only`` or more of the discordant pairs under a fair coin (``scipy.stats.binomtest``).
+    """
+    from scipy.stats import binomtest
+
+    a, b = _outcome_matrix("outcomes_a", outcomes_a), _outcome_matrix("outcomes_b", outcomes_b)
+    if a.shape != b.shape:
+        raise ValueError(f"outcomes_a of shape {a.shape} and outcomes_b of shape {b.shape} are not paired: allowed: "
+                         "the same (training runs, evaluation seeds) shape")
+    a_only, b_only = int(((a == 1) & (b == 0)).sum()), int(((a == 0) & (b == 1)).sum())
+    p = binomtest(a_only, a_only + b_only, 0.5, alternative="greater").pvalue if a_only + b_only else 1.0
+    return {"a_only": a_only, "b_only": b_only, "p_exact": float(p)}
+
+
+def bootstrap_interval(outcomes, n_boot: int = 10_000, level: float = 0.95, seed: int = 0,
+                       paired_with=None) -> tuple[float, float]:
+    """A two-level bootstrap interval for a success rate (or, with ``paired_with``, a difference of rates).
+
+    The trials are not independent: failures cluster on the same evaluation seeds (the hard pose errors) and
+    on the same training runs. So each replicate resamples the training runs *and* the evaluation seeds with
+    replacement (rliable's practice), and the percentile interval of the replicates' mean is returned. With
+    ``paired_with`` (the other arm's outcomes, same seeds) the statistic is the mean of ``outcomes`` minus the
+    mean of ``paired_with``, resampling the evaluation seeds jointly (the pairing) and each arm's runs apart.
+    """
+    check_number("n_boot", n_boot, low=100, integer=True)
+    check_number("level", level, low=0, low_open=True, high=0.999)
+    a = _outcome_matrix("outcomes", outcomes)
+    b = None if paired_with is None else _outcome_matrix("paired_with", paired_with)
+    if b is not None and b.shape[1] != a.shape[1]:
+        raise ValueError(f"paired_with has {b.shape[1]} evaluation seeds, outcomes {a.shape[1]}: allowed: the same seeds")
+    rng = np.random.default_rng(seed)
+    seeds = rng.integers(0, a.shape[1], (n_boot, a.shape[1]))
+    runs_a = rng.integers(0, a.shape[0], (n_boot, a.shape[0]))
+    stats = np.array([a[r][:, s].mean() for r, s in zip(runs_a, seeds)])
+    if b is not None:
+        runs_b = rng.integers(0, b.shape[0], (n_boot, b.shape[0]))
+        stats = stats - np.array([b[r][:, s].mean() for r, s in zip(runs_b, seeds)])
+    tail = (1 - level) / 2 * 100
+    low, high = np.percentile(stats, [tail, 100 - tail])
+    return float(low), float(high)

@@ -87,6 +87,10 @@ class TrainConfig:
         for name in ("total_steps", "n_envs", "n_steps", "batch_size", "n_epochs", "checkpoint_every"):
             check_number(f"TrainConfig.{name}", getattr(self, name), low=1, integer=True)
         check_number("TrainConfig.train_noise_scale", self.train_noise_scale, low=0, low_open=True)
+        rollout = self.n_envs * self.n_steps
+        if self.batch_size > rollout or rollout % self.batch_size:
+            raise ValueError(f"TrainConfig.batch_size={self.batch_size!r} is invalid: allowed: a divisor of the rollout, "
+                             f"n_envs x n_steps = {rollout} (each PPO epoch splits it into whole minibatches)")
         check_number("TrainConfig.n_validation", self.n_validation, low=0, integer=True)
         check_number("TrainConfig.seed", self.seed, low=0, integer=True)
         check_number("TrainConfig.learning_rate", self.learning_rate, low=0, low_open=True)
@@ -265,8 +269,11 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     saved = _resumable(out)
     out.mkdir(parents=True, exist_ok=True)
     if saved is not None and {**saved["config"], "total_steps": None} != {**config.to_json(), "total_steps": None}:
-        raise ValueError(f"{out} holds a run with another config; use a new folder or the same config "
-                         f"(only total_steps may change).\nsaved: {saved['config']}\nasked: {config.to_json()}")
+        asked = config.to_json()
+        differ = {k: (saved["config"].get(k), asked.get(k)) for k in sorted(set(asked) | set(saved["config"]))
+                  if k != "total_steps" and saved["config"].get(k) != asked.get(k)}
+        raise ValueError(f"{out} holds a run with another config ({', '.join(f'{k}: saved {a!r}, asked {b!r}' for k, (a, b) in differ.items())}); "
+                         "use a new folder, the same config (only total_steps may change), or overwrite=True (--overwrite)")
     venv = DummyVecEnv([make_env(config, i) for i in range(config.n_envs)])
     normalized = config.normalize_reward or config.normalize_observation  # a VecNormalize wraps the envs
     if normalized:
@@ -288,9 +295,9 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     if saved is not None:
         state.update(saved)
         saved_checkpoint = checkpoints.read(out / saved["checkpoint"], resume=True)
-        for name, size in saved["logs"].items():  # rows written after the checkpoint are written again
+        for name, rows in saved["logs"].items():  # rows written after the checkpoint are written again
             if (out / name).exists():
-                os.truncate(out / name, min(size, (out / name).stat().st_size))
+                runs.keep_rows(out / name, rows)
         sums, pending = _restore(model, vecnorm, base_envs, saved_checkpoint)
     state["config"] = config.to_json()
     progress = type("ProgressWriter", (ProgressCSV, sb3.common.logger.KVWriter), {})(out / runs.PROGRESS)
@@ -362,7 +369,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
                           vecnorm and checkpoints.Normalization.of(vecnorm), arrays, extra,
                           {"torch": torch.get_rng_state()})
         state["checkpoint"] = folder
-        state["logs"] = {name: (out / name).stat().st_size for name in (runs.EPISODES, runs.VALIDATION, runs.PROGRESS)
+        state["logs"] = {name: runs.count_rows(out / name) for name in (runs.EPISODES, runs.VALIDATION, runs.PROGRESS)
                          if (out / name).exists()}
         runs.atomic_write_text(out / runs.STATE, json.dumps(state, indent=1))
         runs.drop_unreferenced_checkpoints(out, state)

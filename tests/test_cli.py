@@ -271,7 +271,8 @@ def test_reproduce_accepts_every_option_of_results():
     parsers = command_parsers(build_parser())
     options = {o for a in parsers["results"]._actions for o in a.option_strings}
     assert {"--trials", "--bound-fit", "--jobs", "--out"} <= options
-    assert options <= {o for a in parsers["reproduce"]._actions for o in a.option_strings}
+    # --tabulate evaluates nothing: it only re-tabulates finished runs, which reproduce has just evaluated
+    assert options - {"--tabulate"} <= {o for a in parsers["reproduce"]._actions for o in a.option_strings}
 
 
 def test_reproduce_trains_every_arm_and_seed_then_passes_its_options_to_results(tmp_path, monkeypatch):

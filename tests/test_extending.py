@@ -43,9 +43,11 @@ def test_a_new_sensor_design_is_one_registered_class(monkeypatch):
     episode = rollout(env, oracle_policy, 0, record=("forces",))
     assert episode["forces"].shape == (env.max_episode_steps + 1, 3, 1, 1)
     assert episode["forces"][env.schedule.end("probe")].min() > 0, "every pad felt the probe"
-    # and by name, from JSON, as the CLI's --env-kwargs gives it
+    # and by name, from JSON, as --env-kwargs gives it: the same design, from its own defaults
     by_name = TactileGraspEnv(object="column", hand={"sensor": {"design": "total_force"}})
-    assert isinstance(by_name.hand_config.sensor, TotalForcePad)
+    assert by_name.hand_config.sensor == TotalForcePad()
+    again = rollout(by_name, oracle_policy, 0, record=("forces",))
+    assert np.array_equal(again["forces"], episode["forces"]) and again["return"] == episode["return"]
 
 
 def test_the_number_of_fingers_comes_from_the_hand_config():
@@ -74,3 +76,21 @@ def test_a_new_reward_term_is_one_registered_term(monkeypatch):
     assert TactileGraspEnv(object="sphere", reward={"palm_height": 0.0}).reward_config.scales["palm_height"] == 0.0
     with pytest.raises(ValueError, match="not one of"):
         reward.add_term(reward.Term("contact", "", 1.0, lambda s: 0.0))
+
+
+def test_a_new_observation_slice_is_one_added_slice(monkeypatch):
+    from tactile_tutorial import observation
+
+    monkeypatch.setattr(observation, "SLICES", observation.SLICES)
+    observation.add_slice(observation.Slice(
+        "object_height", "the object's height above its rest (m), now", "1", lambda env: 1,
+        lambda env, forces: [env.object_height()], touch=True))
+    env, no_touch = TactileGraspEnv(object="sphere"), TactileGraspEnv(object="sphere", touch=False)
+    assert list(env.observation_slices)[-1] == "object_height" and "object_height" in observation.touch_only()
+    assert "object_height" not in no_touch.observation_slices
+    assert env.observation_spec.size_without_touch() == no_touch.observation_space.shape[0]
+    episode = rollout(env, oracle_policy, 0, record=("observations", "object_height"))
+    assert np.allclose(episode["observations"][:, env.observation_slices["object_height"]][:, 0],
+                       episode["object_height"], atol=1e-6)
+    with pytest.raises(ValueError, match="not one of"):
+        observation.add_slice(observation.SLICES[0])

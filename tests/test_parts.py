@@ -239,3 +239,46 @@ def test_statistics_and_curves():
     phases = locate_phases(steps, returns)
     assert phases["found"] and 55_000 < phases["exploration_end"] < phases["plateau_start"] < 170_000
     assert not locate_phases(steps, np.random.default_rng(1).normal(0, 1, len(steps)))["found"]
+
+
+def test_paired_statistics():
+    from tactile_tutorial.statistics import bootstrap_interval, mcnemar
+
+    a = np.array([[1, 1, 1, 0, 1, 1], [1, 1, 0, 1, 1, 1]])
+    b = np.array([[1, 0, 1, 0, 0, 1], [1, 0, 0, 1, 0, 1]])
+    test = mcnemar(a, b)
+    assert (test["a_only"], test["b_only"]) == (4, 0) and test["p_exact"] == pytest.approx(1 / 16)
+    assert mcnemar(b, a)["p_exact"] == 1.0 and mcnemar(a, a) == {"a_only": 0, "b_only": 0, "p_exact": 1.0}
+    low, high = bootstrap_interval(a)
+    assert low <= a.mean() <= high <= 1.0
+    lo_d, hi_d = bootstrap_interval(a, paired_with=b)
+    assert lo_d <= a.mean() - b.mean() <= hi_d and hi_d > 0
+    with pytest.raises(ValueError, match="not paired"):
+        mcnemar(a, b[:1])
+    with pytest.raises(ValueError, match="0/1 outcomes"):
+        bootstrap_interval([[0.5]])
+
+
+def test_the_shipped_runs_paired_comparison_is_mcnemar_on_their_cards():
+    from tactile_tutorial.results import paired_comparison
+
+    _, cards = runs.load_runs("assets/checkpoints")
+    paired = paired_comparison([c for arm in cards.values() for c in arm.values()])
+    assert (paired["a_only"], paired["b_only"]) == (53, 5) and paired["p_exact"] < 1e-9
+    assert paired["difference"][0] > 0
+
+
+def test_a_log_is_cut_back_by_rows_even_after_its_header_grew(tmp_path):
+    """progress.csv gains columns after its first row; a resume must cut it by rows, not by its old length."""
+    from tactile_tutorial.training import ProgressCSV
+
+    log = ProgressCSV(tmp_path / "progress.csv")
+    log.write({"time/total_timesteps": 256}, {})
+    rows_at_checkpoint = runs.count_rows(tmp_path / "progress.csv")
+    log.write({"time/total_timesteps": 512, "train/loss": 0.5}, {})   # the header is rewritten here
+    log.write({"time/total_timesteps": 768, "train/loss": 0.25}, {})
+    runs.keep_rows(tmp_path / "progress.csv", rows_at_checkpoint)
+    assert (tmp_path / "progress.csv").read_text() == "time/total_timesteps,train/loss\n256,\n"
+    again = ProgressCSV(tmp_path / "progress.csv")
+    again.write({"time/total_timesteps": 512, "train/loss": 0.5}, {})
+    assert runs.read_csv(tmp_path / "progress.csv")["train/loss"][1] == 0.5

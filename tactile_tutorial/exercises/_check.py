@@ -22,9 +22,21 @@ def _compare(name, fn, reference, cases, rtol=1e-6, atol=1e-12) -> bool:
             failures.append(f"{name}{args} raised {type(exc).__name__}: {exc}")
             continue
         want = reference(*args)
-        if got is None or not np.allclose(np.asarray(got, dtype=float), want, rtol=rtol, atol=atol):
+        if not _close(got, want, rtol, atol):
             failures.append(f"{name}{args} returned {got!r}, expected {want!r}")
     return _report(name, failures)
+
+
+def _close(got, want, rtol, atol) -> bool:
+    """``got`` is numbers of ``want``'s shape, each close to it (an array never passes for a scalar, nor
+    does text, None or a complex number: anything that is not real numbers is simply not close)."""
+    if got is None or isinstance(got, (str, bytes)):
+        return False
+    try:
+        got = np.asarray(got, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return got.shape == np.shape(want) and bool(np.allclose(got, want, rtol=rtol, atol=atol))
 
 
 def _check_cases(label: str, cases: dict, call, judge) -> bool:
@@ -37,7 +49,10 @@ def _check_cases(label: str, cases: dict, call, judge) -> bool:
         except Exception as exc:  # the reader's code may raise anything; report it, do not crash
             failures.append(f"{name}: raised {type(exc).__name__}: {exc}")
             continue
-        problem = judge(name, args, got)
+        try:
+            problem = judge(name, args, got)
+        except Exception as exc:  # a result the judge cannot even compare (wrong type, shape, ...)
+            problem = f"returned {got!r}, which cannot be compared with the answer ({type(exc).__name__}: {exc})"
         if problem:
             failures.append(f"{name}: {problem}")
     return _report(label, failures)
@@ -47,9 +62,9 @@ def _scalar_judgement(name: str, got, want: float, name_hints=(), not_a_number_h
     """A judge's answer for a scalar exercise: ``None`` when ``got`` is one number close to ``want``, else
     what is wrong, with the hint of the first ``(substring, hint)`` in ``name_hints`` found in the case's
     name, or ``not_a_number_hint`` when ``got`` is not a single number."""
-    if got is not None and np.ndim(got) == 0 and np.isclose(float(got), want, rtol=1e-9, atol=1e-12):
+    if _close(got, want, rtol=1e-9, atol=1e-12):
         return None
     hint = next((text for key, text in name_hints if key in name), "")
-    if not hint and got is not None and np.ndim(got) != 0:
+    if not hint and got is not None and not isinstance(got, (str, bytes)) and np.ndim(got) != 0:
         hint = not_a_number_hint
     return f"returned {got!r}, expected {want!r}{hint}"

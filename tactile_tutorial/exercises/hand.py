@@ -49,14 +49,19 @@ def check_geom_volume(fn) -> bool:
     def judge(name, args, got):
         geom, size = args
         want = geom_volume_reference(geom, size)
+        if got is None or isinstance(got, (str, bytes)) or np.size(got) != 1:
+            return f"returned {got!r}, expected one number, the volume in m^3 ({want:.6g})"
+        got = float(np.asarray(got, dtype=float).reshape(()))
         if np.isclose(got, want, rtol=1e-6, atol=0.0):
             return None
         ratio = got / want if want else np.nan
         hint = ""
-        if any(np.isclose(ratio, r) for r in (1 / 8, 1 / 4, 1 / 2)):
-            hint = " (MuJoCo sizes are half-sizes and half-lengths: the full extent is twice the size)"
-        elif geom == "capsule" and np.isclose(got, np.pi * size[0] ** 2 * 2 * size[1]):
+        if geom == "capsule" and np.isclose(got, np.pi * size[0] ** 2 * 2 * size[1]):
             hint = " (a capsule also has two hemispherical caps)"
+        elif geom == "ellipsoid" and np.isclose(got, 4 / 3 * np.pi * size[0] ** 3):
+            hint = " (an ellipsoid has three semi-axes: use all three sizes)"
+        elif any(np.isclose(ratio, r) for r in (1 / 8, 1 / 4, 1 / 2)):
+            hint = " (MuJoCo sizes are half-sizes and half-lengths: the full extent is twice the size)"
         return f"got {got * 1e6:.4g} cm^3, expected {want * 1e6:.4g} cm^3{hint}"
 
-    return _check_cases("geom_volume", cases, lambda geom, size: float(fn(geom, tuple(size))), judge)
+    return _check_cases("geom_volume", cases, lambda geom, size: fn(geom, tuple(size)), judge)

@@ -56,7 +56,7 @@ def check_contact_term(fn, episode_forces=None, episode_contact=None, beta: floa
         for k, forces in enumerate(episode_forces):
             cases[f"step {k} of the logged episode"] = (forces, beta)
 
-    hints = (("each below", " (threshold each pad's total force, not single taxels)"),
+    hints = (("taxels are each below", " (threshold each pad's total force, not single taxels)"),
              ("exactly at", " (in contact means strictly above the threshold)"),
              ("every taxel lit", " (T counts fingertips, not taxels)"),
              ("their sum above", " (sum over each pad's taxels, not over all pads)"))

@@ -35,9 +35,17 @@ def check_wilson_interval(fn) -> bool:
     for k, n, z in cases:
         want = wilson_interval(k, n, z)
         try:
-            got = tuple(float(v) for v in fn(k, n, z))
+            answer = fn(k, n, z)
         except Exception as exc:  # the reader's code may raise anything; report it, do not crash
             failures.append(f"wilson_interval({k}, {n}, z={z:g}) raised {type(exc).__name__}: {exc}")
+            continue
+        try:
+            if isinstance(answer, (str, bytes)):
+                raise TypeError
+            got = tuple(float(v) for v in answer)
+        except Exception:  # None, a single number, text, ...: not numbers to compare
+            failures.append(f"wilson_interval({k}, {n}, z={z:g}) returned {answer!r}, expected two numbers "
+                            f"(low, high) = ({want[0]:.4f}, {want[1]:.4f})")
             continue
         if len(got) != 2 or not np.allclose(got, want, rtol=1e-6, atol=1e-9):
             hint = ""
@@ -45,6 +53,9 @@ def check_wilson_interval(fn) -> bool:
                 hint = " (that is the Wald interval p +/- z sqrt(p(1-p)/n): it collapses to a point at 0 and n)"
             elif len(got) == 2 and np.allclose(got, wilson_interval(k, n, 1.959964), atol=1e-9):
                 hint = " (use the z you are given, not always 1.96)"
-            failures.append(f"wilson_interval({k}, {n}, z={z:g}) returned ({got[0]:.4f}, {got[-1]:.4f}), "
+            elif len(got) != 2:
+                hint = f" (return two numbers, (low, high), not {len(got)})"
+            shown = "(" + ", ".join(f"{v:.4f}" for v in got) + ")"
+            failures.append(f"wilson_interval({k}, {n}, z={z:g}) returned {shown}, "
                             f"expected ({want[0]:.4f}, {want[1]:.4f}){hint}")
     return _report("wilson_interval", failures)

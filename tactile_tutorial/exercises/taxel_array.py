@@ -49,6 +49,9 @@ def check_contact_covariance(fn) -> bool:
     def judge(name, args, got):
         image, pitch = args
         want = contact_covariance_reference(image, pitch)
+        if got is None or isinstance(got, (str, bytes)):
+            return f"returned {got!r}, expected a (2, 2) matrix"
+        got = np.asarray(got, dtype=float)
         if got.shape != (2, 2):
             return f"returned shape {got.shape}, expected a (2, 2) matrix"
         if np.allclose(got, want, rtol=1e-6, atol=1e-12 * pitch**2):
@@ -62,4 +65,4 @@ def check_contact_covariance(fn) -> bool:
                 f"{np.round(want / pitch**2, 4).tolist()} pitch^2{hint}")
 
     return _check_cases("contact_covariance", _cases(),
-                        lambda image, pitch: np.asarray(fn(image.copy(), pitch), dtype=float), judge)
+                        lambda image, pitch: fn(image.copy(), pitch), judge)
