@@ -167,3 +167,27 @@ def converged_at(steps: np.ndarray, returns: np.ndarray, window: int = 20_000, t
         if np.max(np.abs((R[later] - R[t]) / R[t])) < tolerance:
             return int(S[t])
     return None
+
+
+def convergence_margin(steps: np.ndarray, returns: np.ndarray, window: int = 20_000, smooth: int = 200) -> dict:
+    """How close a run came to the paper's criterion: over every start t with a whole window after it, the
+    smallest ``max over the window of |(R_{t+i} - R_t) / R_t|`` (``converged_at`` asks for it below its
+    tolerance), where it happened, and R_t there. ``{"closest": nan, ...}`` when no window fits."""
+    check_number("convergence_margin: smooth", smooth, low=1, integer=True)
+    check_series("convergence_margin", steps, returns, ("steps", "returns"))
+    steps, returns = np.asarray(steps), np.asarray(returns, dtype=float)
+    best = {"closest": float("nan"), "at": None, "R": float("nan")}
+    if len(returns) < smooth:
+        return best
+    R = np.convolve(returns, np.ones(smooth) / smooth, mode="valid")
+    S = steps[smooth - 1:]
+    for t in range(len(R)):
+        if S[-1] < S[t] + window:
+            break
+        if R[t] == 0:
+            continue
+        later = (S >= S[t]) & (S <= S[t] + window)
+        change = float(np.max(np.abs((R[later] - R[t]) / R[t])))
+        if not change >= best["closest"]:   # also replaces the initial nan
+            best = {"closest": change, "at": int(S[t]), "R": float(R[t])}
+    return best

@@ -282,3 +282,15 @@ def test_a_log_is_cut_back_by_rows_even_after_its_header_grew(tmp_path):
     again = ProgressCSV(tmp_path / "progress.csv")
     again.write({"time/total_timesteps": 512, "train/loss": 0.5}, {})
     assert runs.read_csv(tmp_path / "progress.csv")["train/loss"][1] == 0.5
+
+
+def test_the_convergence_margin_agrees_with_the_criterion():
+    from tactile_tutorial.learning_curves import converged_at, convergence_margin
+
+    steps = np.arange(0, 200_000, 100)
+    flat = np.where(steps < 80_000, steps / 1000.0, 80.0) + np.random.default_rng(0).normal(0, 0.5, len(steps))
+    margin = convergence_margin(steps, flat, window=5_000, smooth=50)
+    assert margin["closest"] < 0.05 and converged_at(steps, flat, window=5_000, smooth=50) is not None
+    noisy = 2.0 + np.random.default_rng(1).normal(0, 5, len(steps))   # |R| small against its noise
+    margin = convergence_margin(steps, noisy, window=20_000, smooth=200)
+    assert margin["closest"] > 0.05 and converged_at(steps, noisy) is None
