@@ -19,7 +19,6 @@ read it through this module only:
 from __future__ import annotations
 
 import csv
-import hashlib
 import json
 import os
 from pathlib import Path
@@ -100,11 +99,6 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def sha256(path: str | Path) -> str:
-    """Hex sha256 of a file's bytes."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def read_state(run_dir: str | Path) -> dict:
     """A run's ``state.json``; a clear error if the folder holds none."""
     path = Path(run_dir) / STATE
@@ -140,24 +134,6 @@ def append_csv(path: str | Path, row: dict) -> None:
         if new:
             writer.writeheader()
         writer.writerow(row)
-
-
-def truncate_csv(path: str | Path, max_step: int) -> None:
-    """Drop rows logged after ``max_step`` (the checkpoint a run resumes from), so its log has no duplicates."""
-    path = Path(path)
-    if not path.exists():
-        return
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        return
-    keep = [r for r in rows if int(float(r["step"])) <= max_step]
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(keep)
-    os.replace(tmp, path)
 
 
 def count_rows(path: str | Path) -> int:

@@ -477,7 +477,7 @@ def _tupled(value):
 
 
 class LinearSchedule:
-    """Learning rate decaying linearly from ``initial`` to 0 (a class, so saved models unpickle anywhere)."""
+    """Learning rate decaying linearly from ``initial`` to 0 (a named class, not a lambda: SB3 keeps it on the model)."""
 
     def __init__(self, initial: float):
         self.initial = initial

@@ -197,7 +197,7 @@ def test_the_run_folder_layout(tmp_path):
         runs.checkpoint_dir(tmp_path, "checkpoint")
     runs.append_csv(tmp_path / "v.csv", {"step": 1, "mean": 0.5})
     runs.append_csv(tmp_path / "v.csv", {"step": 2, "mean": 0.7})
-    runs.truncate_csv(tmp_path / "v.csv", 1)
+    runs.keep_rows(tmp_path / "v.csv", runs.count_rows(tmp_path / "v.csv") - 1)
     assert runs.read_csv(tmp_path / "v.csv")["mean"].tolist() == [0.5]
     assert not list(tmp_path.glob("*.tmp"))
 
