@@ -1,8 +1,9 @@
-"""A run killed at random instants (SIGKILL, inside checkpoint writes too) and resumed each time ends exactly
+"""A run killed again and again (SIGKILL, inside checkpoint writes too) and resumed each time ends exactly
 where an uninterrupted run ends: the same weights, the same logs row for row, the same best checkpoint."""
 import csv
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -25,19 +26,48 @@ train(TrainConfig(touch=touch, seed=3, total_steps=2048, n_envs=2, n_steps=128, 
 WALL_CLOCK = ("time/fps", "time/time_elapsed", "time/iterations")  # SB3's clock and its per-process counter
 
 
-def run(out: Path, arm: str, kill_after: float | None = None) -> int | None:
+def run(out: Path, arm: str) -> None:
     process = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out), arm], stdout=subprocess.DEVNULL,
                                stderr=subprocess.PIPE, start_new_session=True)
-    if kill_after is None:
-        _, err = process.communicate(timeout=300)
-        assert process.returncode == 0, err.decode()[-2000:]
-        return 0
-    time.sleep(kill_after)
-    if process.poll() is None:
+    _, err = process.communicate(timeout=300)
+    assert process.returncode == 0, err.decode()[-2000:]
+
+
+def steps_done(out: Path) -> int:
+    try:
+        return json.loads((out / runs.STATE).read_text())["steps"]
+    except (FileNotFoundError, json.JSONDecodeError, KeyError):
+        return -1
+
+
+def writing_past(out: Path, steps: int) -> bool:
+    """A checkpoint beyond ``steps`` is being written: its temporary folder exists."""
+    folder = out / runs.CHECKPOINTS
+    names = [p.name for p in folder.iterdir()] if folder.exists() else []
+    return any(m and int(m.group(1)) > steps for m in (re.match(r"\.step_(\d+)\.tmp", n) for n in names))
+
+
+def run_and_kill(out: Path, arm: str, mid_write: bool, delay: float) -> bool:
+    """Start the run (resuming what ``out`` holds) and SIGKILL it once it has made progress: inside the write of
+    a new checkpoint (``mid_write``; if the poll misses the write, just after it), or ``delay`` s after a new
+    checkpoint landed. Events, not wall-clock guesses, so a slow machine and a fast one get the same kinds of
+    kills. Returns (the kill landed, it landed inside a checkpoint write)."""
+    start = steps_done(out)
+    process = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out), arm], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, start_new_session=True)
+    event = (lambda: writing_past(out, start) or steps_done(out) > start) if mid_write else \
+        (lambda: steps_done(out) > start)
+    deadline = time.monotonic() + 300
+    while process.poll() is None and not event() and time.monotonic() < deadline:
+        time.sleep(0.001)
+    time.sleep(delay)
+    killed = process.poll() is None
+    if killed:
         os.killpg(process.pid, signal.SIGKILL)
     _, err = process.communicate()
     assert process.returncode in (0, -signal.SIGKILL), err.decode()[-2000:]
-    return process.returncode
+    killed = killed and process.returncode == -signal.SIGKILL
+    return killed, killed and writing_past(out, start)  # a killed write leaves its temporary folder
 
 
 def progress_rows(path: Path) -> list[dict]:
@@ -54,14 +84,15 @@ def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_pa
     reference, killed = tmp_path / "reference", tmp_path / "killed"
     run(reference, arm)
     rng = np.random.default_rng(0 if arm == "touch" else 1)
-    kills = 0
+    kills = in_writes = 0
     for attempt in range(40):
         state = json.loads((killed / runs.STATE).read_text()) if (killed / runs.STATE).exists() else {}
         if state.get("steps") == 2048:
             break
-        # 2.5-4 s is the import; the 8 rollouts and 8 checkpoints that follow take about 4 s
-        if run(killed, arm, kill_after=float(rng.uniform(2.5, 5.5))) != 0:
-            kills += 1
+        # every other kill lands inside a checkpoint write; the others up to 0.1 s after one landed
+        mid_write = attempt % 2 == 0
+        landed, in_write = run_and_kill(killed, arm, mid_write, 0.0 if mid_write else float(rng.uniform(0.0, 0.1)))
+        kills, in_writes = kills + landed, in_writes + in_write
         # after every kill the folder is consistent: state.json names complete, verified checkpoints
         if (killed / runs.STATE).exists():
             state = runs.read_state(killed)
@@ -72,6 +103,7 @@ def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_pa
     else:
         pytest.fail("the killed run never finished")
     assert kills >= 3, f"only {kills} kills landed: the test did not test resuming"
+    assert in_writes >= 1, "no kill landed inside a checkpoint write"
     a, b = runs.read_state(reference), runs.read_state(killed)
     for key in ("steps", "best_step", "best_validation", "checkpoint", "best"):
         assert a[key] == b[key], key
