@@ -10,14 +10,15 @@ Modules, in the order the notebooks meet them (``README.md`` lists them all, by 
 - ``rendering``, ``plots``: headless frames and taxels coloured by force; the notebooks' figures.
 - ``sensors``: fingertip sensor designs, registered by name, and the features a policy reads.
 - ``objects``, ``hand``: the paper's test objects; the tactile hand (fingers and sensor from ``HandConfig``).
-- The grasp task's parts: ``physics`` (named getters), ``schedule`` (phases), ``noise`` (pose noise),
-  ``observation`` (named slices), ``reward`` (raw terms x scales); ``grasp_env``, its Gymnasium face,
-  registered as ``tactile_tutorial/TactileGrasp-v0``.
+- The grasp task's parts: ``physics`` (named getters), ``schedule`` (phases), ``noise`` (pose noise, and the
+  tactile sensing conditions ``TactileNoise``), ``observation`` (named slices), ``reward`` (raw terms x
+  scales); ``grasp_env``, its Gymnasium face, registered as ``tactile_tutorial/TactileGrasp-v0``.
 - ``recording``, ``rollout``: recorders (Gymnasium wrappers) and the one rollout; ``baselines``: scripted
   floor and ceiling policies.
-- ``runs``: the run folder; ``statistics``; ``evaluation``: seeded evaluation, loading a trained policy;
-  ``information``: the information bound; ``learning_curves``: the paper's training phases and criterion.
-- ``training``: PPO (stable-baselines3); ``results``: model cards and the table; ``cli``:
+- ``runs``: the run folder; ``seeds``: every seed range; ``statistics``; ``evaluation``: seeded evaluation,
+  loading a trained policy; ``information``: the decoder baseline; ``learning_curves``: the paper's training
+  phases and criterion.
+- ``training``: PPO (stable-baselines3); ``results``: model cards and the tables; ``cli``:
   ``python -m tactile_tutorial train | evaluate | reproduce | results``; ``extras``: optional dependencies.
 - ``exercises``: checkers for the notebooks' exercises, one module per notebook.
 """
@@ -25,11 +26,12 @@ from tactile_tutorial import _gl  # noqa: F401  (must come before anything impor
 from tactile_tutorial import rendering  # noqa: F401  (lets mediapy find the bundled ffmpeg)
 from tactile_tutorial import envs  # noqa: F401  (registers tactile_tutorial/TactileGrasp-v0)
 from tactile_tutorial.config import budget, fast_mode
+from tactile_tutorial.noise import TactileNoise
 from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels, pad_spec
 from tactile_tutorial.tactile import TactileReader, add_sensor_noise, downsample, force_centroid, transform
 
 __version__ = "0.1.0"
 __all__ = [
-    "TaxelPadConfig", "TactileReader", "add_sensor_noise", "add_taxel_pad", "budget", "configure_for_taxels",
-    "downsample", "fast_mode", "force_centroid", "pad_spec", "transform",
+    "TactileNoise", "TaxelPadConfig", "TactileReader", "add_sensor_noise", "add_taxel_pad", "budget",
+    "configure_for_taxels", "downsample", "fast_mode", "force_centroid", "pad_spec", "transform",
 ]

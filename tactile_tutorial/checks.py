@@ -26,7 +26,7 @@ def check_number(name: str, value, low: float | None = None, high: float | None 
     if low is not None:
         bounds.append(f"{'>' if low_open else '>='} {low:g}")
     if high is not None:
-        bounds.append(f"<= {high:g}")
+        bounds.append(f"<= {high:g}" if not integer or abs(high) < 1e6 else f"<= {int(high):,}")
     allowed = f"allowed: {kind}" + (" " + " and ".join(bounds) if bounds else "")
     ok = isinstance(value, numbers.Integral if integer else numbers.Real) and not isinstance(value, (bool, np.bool_))
     ok = ok and bool(np.isfinite(value))

@@ -12,8 +12,9 @@ docstring (``train --help``); ``--env-kwargs`` takes ``TactileGraspEnv`` argumen
 env arguments from the run's ``state.json``.
 
 ``reproduce`` trains every arm and seed (two processes at a time: one per core), evaluates each best
-checkpoint on 100 seeded trials per object, writes a model card beside each checkpoint, and writes the
-comparison table (``results.json``, ``results.md``) into ``--out``.
+checkpoint on 100 seeded trials per object (the paper-style table) and on 500 per object of the test seeds
+(``seeds.TEST``, never tuned on), writes a model card beside each checkpoint, and writes the comparison
+tables (``results.json``, ``results.md``) into ``--out``.
 """
 from __future__ import annotations
 
@@ -30,10 +31,11 @@ import time
 import typing
 from pathlib import Path
 
-from tactile_tutorial import runs, training
+from tactile_tutorial import runs, seeds, training
 from tactile_tutorial.extras import MissingExtra, require
 from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.results import SET_BY_FLAGS, baseline_rows, evaluate_run, write_results
+from tactile_tutorial.results import (BASELINES, SET_BY_FLAGS, TEST_BASELINES, baseline_row, evaluate_run,
+                                      write_results)
 from tactile_tutorial.training import ARM_TUNING, TrainConfig
 
 PROG = "python -m tactile_tutorial"
@@ -47,16 +49,17 @@ def _on_off(value: str) -> bool:
     return value == "on"
 
 
-def _int_at_least(low: int):
-    """An argparse type: an integer >= ``low`` (argparse names the flag in its error)."""
+def _int_at_least(low: int, high: int | None = None):
+    """An argparse type: an integer >= ``low`` (and <= ``high``; argparse names the flag in its error)."""
 
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
-        if value < low:
-            raise argparse.ArgumentTypeError(f"{text!r} is invalid: allowed: an integer >= {low}")
+        if value < low or (high is not None and value > high):
+            allowed = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
+            raise argparse.ArgumentTypeError(f"{text!r} is invalid: allowed: {allowed}")
         return value
 
     return parse
@@ -430,7 +433,8 @@ def cmd_reproduce(args) -> None:
 
 
 def cmd_results(args) -> None:
-    """Evaluate every run in ``--out`` plus the scripted baselines and information bounds; write the table."""
+    """Evaluate every run in ``--out`` on the paper-style and the test seeds, plus the baselines; write the
+    tables."""
     out = Path(args.out)
     if getattr(args, "tabulate", False):
         return tabulate(out)
@@ -439,28 +443,40 @@ def cmd_results(args) -> None:
     if not found:
         _fail(f"no trained runs (folders *_seed* with a {runs.STATE}) in {out}")
     started = time.time()
-    if args.jobs == 1:
-        cards = [evaluate_run(run, args.trials) for run in found]
-    else:  # one run per process, one process per core: the episodes are independent and seeded
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(min(args.jobs, len(found)), mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=_one_thread) as pool:
-            cards = list(pool.map(evaluate_run, found, [args.trials] * len(found)))
+    # independent, seeded jobs: the runs first (the longest), then the baselines on each split
+    tasks = [(evaluate_run, (run, args.trials, OBJECT_NAMES, args.test_trials)) for run in found]
+    tasks += [(baseline_row, (label, args.trials, seeds.EVALUATION, args.decoder_fit)) for label in BASELINES]
+    if args.test_trials:
+        tasks += [(baseline_row, (label, args.test_trials, seeds.TEST, args.decoder_fit)) for label in TEST_BASELINES]
+    done = _run_tasks(tasks, args.jobs)
+    cards = done[:len(found)]
+    baselines = dict(zip(BASELINES, done[len(found):len(found) + len(BASELINES)]))
+    test_baselines = dict(zip(TEST_BASELINES, done[len(found) + len(BASELINES):])) if args.test_trials else None
     eval_time = time.time() - started
-    baselines = baseline_rows(args.trials, n_fit=args.bound_fit)
     write_results(out, cards, baselines, train_time=getattr(args, "train_time", None),
-                  eval_time=eval_time, total_time=time.time() - started)
+                  eval_time=eval_time, total_time=time.time() - started, test_baselines=test_baselines)
+
+
+def _run_tasks(tasks: list, jobs: int) -> list:
+    """``[f(*args) for f, args in tasks]``, in ``jobs`` processes (one per core) when ``jobs`` > 1."""
+    if jobs == 1:
+        return [f(*a) for f, a in tasks]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(min(jobs, len(tasks)), mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_one_thread) as pool:
+        futures = [pool.submit(f, *a) for f, a in tasks]
+        return [f.result() for f in futures]
 
 
 def tabulate(out: Path) -> None:
-    """Rewrite the table from the model cards (each checked against its checkpoint) and the baselines of the last
-    ``results`` run, evaluating nothing: for a change to the table's statistics or layout."""
+    """Rewrite the tables from the model cards (each checked against its checkpoint) and the baselines of the last
+    ``results`` run, evaluating nothing: for a change to the tables' statistics or layout."""
     previous, cards = runs.load_runs(out)
     write_results(out, [c for arm in cards.values() for c in arm.values()], previous["baselines"],
                   train_time=previous.get("train_time_s"), eval_time=previous["eval_time_s"],
-                  total_time=previous["total_time_s"])
+                  total_time=previous["total_time_s"], test_baselines=previous.get("test", {}).get("baselines"))
 
 
 # ---------------------------------------------------------------------------------------------------- parser
@@ -468,10 +484,13 @@ def tabulate(out: Path) -> None:
 def _results_options() -> argparse.ArgumentParser:
     """The options of the results step, shared by ``results`` and ``reproduce`` (which ends with it)."""
     p = argparse.ArgumentParser(add_help=False)
-    p.add_argument("--trials", type=_int_at_least(1), default=100,
+    p.add_argument("--trials", type=_int_at_least(1, len(seeds.RANGES["EVALUATION"])), default=100,
                    help="evaluation trials per object, on seeds 0..trials-1 (default: 100)")
-    p.add_argument("--bound-fit", type=_int_at_least(1), default=600,
-                   help="episodes to fit each information bound on (default: 600)")
+    p.add_argument("--decoder-fit", type=_int_at_least(5, len(seeds.RANGES["DECODER_FIT"])), default=600,
+                   help="episodes to fit each arm's decoder baseline on (default: 600)")
+    p.add_argument("--test-trials", type=_int_at_least(0), default=500,
+                   help=f"trials per object on the test seeds (from {seeds.TEST}, never tuned on); 0 skips the "
+                        "test table (default: 500)")
     p.add_argument("--jobs", type=_int_at_least(1), default=2,
                    help="processes at once, one per core: training runs (reproduce), then evaluations (default: 2)")
     p.add_argument("--out", default="assets/checkpoints",
@@ -510,7 +529,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="evaluate a checkpoint on seeded trials per object")
     p.add_argument("checkpoint", help=f"a run folder (its best checkpoint; its {runs.STATE} gives the arm and the "
                    f"env arguments), or a checkpoint folder in its {runs.CHECKPOINTS}/")
-    p.add_argument("--trials", type=_int_at_least(1), default=100,
+    p.add_argument("--trials", type=_int_at_least(1, len(seeds.RANGES["EVALUATION"])), default=100,
                    help="trials per object, on seeds 0..trials-1 (default: 100)")
     p.add_argument("--touch", type=_on_off, default=None, metavar="{on,off}",
                    help=f"on | off: checked against the run's {runs.STATE} (the arm is read from it)")

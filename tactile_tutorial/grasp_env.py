@@ -14,7 +14,7 @@ from gymnasium import spaces
 from tactile_tutorial import observation
 from tactile_tutorial.checks import check_flag, check_number, check_vector, shown
 from tactile_tutorial.hand import HandConfig
-from tactile_tutorial.noise import PoseNoise
+from tactile_tutorial.noise import PoseNoise, TactileNoise, TactileNoiseEpisode
 from tactile_tutorial.objects import SHAPES, object_names
 from tactile_tutorial.physics import CLOSED_FINGERS, EASED_FINGERS, GraspPhysics
 from tactile_tutorial.reward import RewardConfig, StepState, fingertips_in_contact, raw_terms
@@ -82,6 +82,15 @@ class TactileGraspEnv(gym.Env):
     n is the number of fingers, k the readings per pad after ``tactile_stride`` (15 for the default 3x5 pad at
     stride 1, 6 at stride 2). Readings are ``log1p(F / 0.1 N)`` (``TactileFeatures``).
 
+    Under ``tactile_noise`` (``noise.TactileNoise``: Gaussian force noise, dead taxels, per-taxel gain errors,
+    a one-step delay) every slice that reads touch (the three touch slices, and any added slice's ``fill``)
+    gets the *sensed* forces, before the transform; the reward, ``info`` (``fingertips_in_contact``),
+    ``pad_forces()``, the recorders' ``forces`` and the render keep the physics' truth: the task is the same,
+    only the policy's sense of touch is worse. Its draws come from a generator of its own, seeded from the
+    env's at each reset without drawing from it, so a seed gives the same pose error with and without it. The
+    no-touch arm takes it too and observes exactly what it observes without (no touch slice to change): it is
+    the control of a sweep over sensing conditions.
+
     ## Rewards
     The paper's ``R_grasp = beta T - gamma |G_diff[:3]| - |G_diff[7:]| - D_diff - O_diff``, as raw terms
     (``reward.DEFINITIONS``, computed once per step; ``plan`` is the pose the hand heads for next) times the
@@ -115,7 +124,9 @@ class TactileGraspEnv(gym.Env):
     or a dict of term scales), ``frame_skip``, ``max_hand_step``, ``max_yaw_step``, ``max_finger_step``,
     ``lift_height``, ``success_height``, ``workspace``, ``grasp_height_offset``, ``table_clearance`` (m, or
     None), ``hold_joints`` (keep the probe's finger angles in the observation; False is the ablation),
-    ``render_mode`` ("rgb_array"), ``hand`` (a ``HandConfig`` or a dict of its fields).
+    ``render_mode`` ("rgb_array"), ``hand`` (a ``HandConfig`` or a dict of its fields), ``tactile_noise``
+    (None: the sensors read the physics exactly; a ``TactileNoise`` or a dict of its fields ``force_sigma``,
+    ``dead_fraction``, ``gain_sigma``, ``delay``: the sensing conditions above, at evaluation or in training).
 
     ## Version History
     - v0: first version.
@@ -131,7 +142,7 @@ class TactileGraspEnv(gym.Env):
                  max_yaw_step: float = 0.03, max_finger_step: float = 0.03, lift_height: float = 0.08,
                  success_height: float = 0.05, workspace: float = 0.03, grasp_height_offset: float = -0.006,
                  table_clearance: float | None = 0.005, hold_joints: bool = True, render_mode: str | None = None,
-                 hand=None):
+                 hand=None, tactile_noise=None):
         self.objects = object_names(object)
         for name, flag in (("touch", touch), ("hold_joints", hold_joints)):
             check_flag(name, flag)
@@ -154,6 +165,8 @@ class TactileGraspEnv(gym.Env):
                                       hand_phases, finger_phases)
         self.pose_noise = PoseNoise(pose_noise, yaw_noise, noise_scale, estimate_jitter)
         self.reward_config = RewardConfig() if reward is None else RewardConfig.from_dict(reward)
+        self.tactile_noise = TactileNoise.from_dict(tactile_noise)
+        self._sensing = None  # this episode's TactileNoiseEpisode, when tactile_noise is active
         self.tactile_features = TactileFeatures(stride=tactile_stride)
         self.tactile_features.size(self.hand_config.sensor.shape)  # raises if the stride does not fit the pad
         self.probe_gain, self.frame_skip = probe_gain, int(frame_skip)
@@ -186,6 +199,9 @@ class TactileGraspEnv(gym.Env):
     planned_grasp = property(lambda self: self._planned.copy(), doc="the wrist pose planned from the estimate")
     hand_correction = property(lambda self: self._hand_correction.copy(),
                                doc="the policy's accumulated hand correction (x, y, z, yaw)")
+    tactile_episode = property(lambda self: self._sensing,
+                               doc="this episode's sensing conditions (a ``noise.TactileNoiseEpisode``: its "
+                                   "``dead`` taxels and ``gain``), or None without tactile noise")
 
     def true_pose_error(self) -> np.ndarray:
         """Estimate minus truth (x, y, z in m, yaw in rad): what the policy would need to know."""
@@ -229,6 +245,10 @@ class TactileGraspEnv(gym.Env):
             raise ValueError(f"options['object']={shown(chosen)} is invalid: allowed: {self.objects}")
         super().reset(seed=seed)
         rng, options = self.np_random, dict(options or {})
+        # seeded from rng's state without drawing from it: the pose draws below are the same with or without it
+        self._sensing = (self.tactile_noise.episode(rng, (len(self.hand_config.fingers),
+                                                          *self.hand_config.sensor.shape))
+                         if self.tactile_noise.active else None)
         self.object_name = options.get("object") or self.objects[rng.integers(len(self.objects))]
         self.physics, shape = self._scenes[self.object_name], self.object_shape
         period = shape.yaw_period
@@ -251,7 +271,11 @@ class TactileGraspEnv(gym.Env):
         self._step, self._warnings, self._physics_failed = 0, self.physics.warnings(), False
         self.observation_spec.reset()
         forces = self.pad_forces()
-        return self.observation_spec.build(self, forces), self._info(forces)
+        return self.observation_spec.build(self, self._sense(forces)), self._info(forces)
+
+    def _sense(self, forces: np.ndarray) -> np.ndarray:
+        """The forces as the policy senses them this step: ``forces`` itself without tactile noise."""
+        return forces if self._sensing is None else self._sensing.sense(forces)
 
     def _plan_at(self, step: int) -> np.ndarray:
         """The planned hand pose at ``step``: the start pose, raised during the lift phase."""
@@ -284,8 +308,9 @@ class TactileGraspEnv(gym.Env):
         self._step += 1
         physics_error = p.warnings() > self._warnings or not p.is_finite()
         forces = self.pad_forces()
+        sensed = self._sense(forces)  # what the observation reads; the reward and info read the truth
         if phase == "probe" and self._step == self.schedule.end("probe"):
-            self.observation_spec.hold(self, forces)  # the probe's last readings: needed after the release
+            self.observation_spec.hold(self, sensed)  # the probe's last readings: needed after the release
         end = self._step >= self.schedule.total
         success = bool(end and not physics_error and p.object_height() >= self.success_height
                        and not p.object_vertical_speed() < -FALLING_SPEED)
@@ -297,7 +322,7 @@ class TactileGraspEnv(gym.Env):
             self._physics_failed = True
         info = self._info(forces, terms=terms, raw=raw, physics_error=physics_error, is_success=success)
         info["phase"] = phase  # the phase of the step just taken (reset reports the first one)
-        return (self.observation_spec.build(self, forces), float(sum(terms.values())),
+        return (self.observation_spec.build(self, sensed), float(sum(terms.values())),
                 bool(physics_error or end), False, info)
 
     def _check_action(self, action) -> np.ndarray:
@@ -332,10 +357,13 @@ class TactileGraspEnv(gym.Env):
         if self._step is None:
             return {"started": False, "rng": self.np_random.bit_generator.state}
         p = self.physics
-        return {"started": True, "rng": self.np_random.bit_generator.state, "object": self.object_name,
-                "physics": p.get_state().tolist(), "step": self._step, "held": {k: v.tolist() for k, v in
-                                                                                self.observation_spec.held.items()},
-                **{k: getattr(self, "_" + k).tolist() for k in _SNAPSHOT}}
+        state = {"started": True, "rng": self.np_random.bit_generator.state, "object": self.object_name,
+                 "physics": p.get_state().tolist(), "step": self._step, "held": {k: v.tolist() for k, v in
+                                                                                 self.observation_spec.held.items()},
+                 **{k: getattr(self, "_" + k).tolist() for k in _SNAPSHOT}}
+        if self._sensing is not None:
+            state["tactile_noise"] = self._sensing.get_state()  # only then: without it, the state is as before
+        return state
 
     def set_state(self, state: dict) -> None:
         """Continue from ``get_state()``'s dict (of an env built with the same arguments)."""
@@ -344,12 +372,18 @@ class TactileGraspEnv(gym.Env):
             return
         if state["object"] not in self._scenes:
             raise ValueError(f"state['object']={state['object']!r} is invalid: allowed: {self.objects}")
+        if self.tactile_noise.active != ("tactile_noise" in state):
+            raise ValueError(f"state is invalid: it was saved {'with' if 'tactile_noise' in state else 'without'} "
+                             f"tactile noise, and this env has tactile_noise={self.tactile_noise}; allowed: the "
+                             "state of an env built with the same arguments")
         self.object_name, self.physics = state["object"], self._scenes[state["object"]]
         self.physics.set_state(np.asarray(state["physics"]))
         for k in _SNAPSHOT:
             setattr(self, "_" + k, np.asarray(state[k], dtype=float))
         self._step, self._warnings = int(state["step"]), self.physics.warnings()
         self.observation_spec.held = {k: np.asarray(v, dtype=float) for k, v in state["held"].items()}
+        self._sensing = (TactileNoiseEpisode.from_state(self.tactile_noise, state["tactile_noise"])
+                         if self.tactile_noise.active else None)
 
     # ------------------------------------------------------------------------------------------ rendering
     def render(self):

@@ -23,6 +23,11 @@ part of the grasp unseen, since its edge meets a round object before the pad doe
 
 Contact bits: taxels and the object share bit 1, the fingers' links use bit 2 and collide with the object
 (bit 2 in its affinity) but not with their own taxels, and the table uses bit 1 | 2 so nothing sinks in it.
+Notebook 05 compares this with notebook 02's scheme (taxels 2/0, links 1/1, objects 1/3), measured.
+
+Friction cone: ``HandConfig.cone`` and ``HandConfig.impratio`` set MuJoCo's ``opt.cone`` and ``opt.impratio``
+for the whole scene. The defaults (pyramidal, 1: MuJoCo's own) are what the shipped policies were trained on;
+notebook 05 measures the elliptic cone with ``impratio`` 10 that notebook 03 recommends for grasping.
 """
 from __future__ import annotations
 
@@ -32,12 +37,14 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from tactile_tutorial.checks import check_instance, check_number, check_vector, shown
+from tactile_tutorial.checks import check_choice, check_instance, check_number, check_vector, shown
 from tactile_tutorial.pads import configure_for_taxels
 from tactile_tutorial.sensors import TaxelPad, sensor_from_dict
 
 WRIST_JOINTS = ("hand_x", "hand_y", "hand_z", "hand_yaw")
 TAXEL_BIT, LINK_BIT = 1, 2
+CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+"""``HandConfig.cone`` names and the MuJoCo friction cones they select."""
 
 
 def finger_joints(finger: str) -> tuple[str, str]:
@@ -102,6 +109,12 @@ class HandConfig:
     """finger hinge range (rad); positive closes."""
     wrist_kp: float = 2000.0
     wrist_yaw_kp: float = 20.0
+    cone: str = "pyramidal"
+    """MuJoCo's friction cone for every contact of the scene (``opt.cone``): "pyramidal" (MuJoCo's default, the
+    shipped runs') or "elliptic" (isotropic; notebook 03 recommends it for grasping, notebook 05 measures it)."""
+    impratio: float = 1.0
+    """MuJoCo's ``opt.impratio``, friction-to-normal impedance ratio (> 0): 1 is MuJoCo's default and the shipped
+    runs'; larger values make friction stiffer (less creep, notebook 03)."""
 
     def __post_init__(self):
         object.__setattr__(self, "sensor", sensor_from_dict(self.sensor))
@@ -127,6 +140,8 @@ class HandConfig:
         if not all(isinstance(v, (int, float)) and np.isfinite(v) for v in (lo, hi)) or not lo < hi:
             raise ValueError(f"HandConfig.joint_range={self.joint_range!r} is invalid: allowed: (low, high) in rad, "
                              "low < high")
+        check_choice("HandConfig.cone", self.cone, list(CONES))
+        check_number("HandConfig.impratio", self.impratio, low=0, low_open=True)
 
     @property
     def finger_names(self) -> tuple[str, ...]:
@@ -241,6 +256,7 @@ def hand_scene(cfg: HandConfig = HandConfig(), timestep: float = 0.002) -> mujoc
     check_instance("hand_scene: cfg", cfg, HandConfig, "a HandConfig (HandConfig.from_dict for a dict)")
     spec = configure_for_taxels(mujoco.MjSpec(), timestep=timestep)
     spec.modelname = "tactile_hand"
+    spec.option.cone, spec.option.impratio = CONES[cfg.cone], cfg.impratio
     world = spec.worldbody
     # no shadows: they hide the force-coloured taxels and make a frame ~5x slower to render
     world.add_light(name="top", pos=[0, 0, 1.0], dir=[0, 0, -1], diffuse=[0.7, 0.7, 0.7], castshadow=False)
@@ -251,6 +267,7 @@ def hand_scene(cfg: HandConfig = HandConfig(), timestep: float = 0.002) -> mujoc
     world.add_camera(name="side", pos=[0.32, 0.0, 0.16], xyaxes=[0, 1, 0, -0.45, 0, 0.9])
     # condim 6 on the table gives object-table contacts rolling friction (a contact takes the larger
     # condim of its two geoms), so a ball nudged by a finger stops instead of rolling away; the
-    # fingertip contacts keep the object's condim 4, which grips better under MuJoCo's pyramidal cone
+    # fingertip contacts keep the object's condim 4, which grips better under MuJoCo's pyramidal cone (the
+    # default ``cfg.cone``; notebook 05 measures the elliptic cone too)
     add_hand(spec, cfg)
     return spec

@@ -1,10 +1,14 @@
-"""What each arm's observation is worth before any RL: the information bound.
+"""What each arm's observation holds before any RL: the decoder baseline.
 
 At the decision point (the first step of the recenter phase) the policy must know where the object really is
-to re-centre the hand. This module measures how well that correction can be recovered from what each arm
+to re-centre the hand. This module measures how well that correction can be decoded from what each arm
 observes there (a regression fitted on one set of seeded episodes and scored on another), and how often a
-simple controller that re-centres on the prediction succeeds. The gap between the arms is what touch is worth
-in this task; a learned policy of either arm should reach at least its arm's bound.
+simple controller that re-centres once on the decoded correction succeeds: ``decoder_baseline``.
+
+It is a baseline, not a bound. The controller reads one observation and moves open-loop; a policy acts at every
+recenter step and sees the touch change as the hand moves, so it can do better (PPO with touch beats it on
+the column). What the baseline does say: a learned policy far *below* its arm's decoder has not used what its
+observation holds, and the gap between the two arms' decoders is what the sensor alone offers.
 """
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tactile_tutorial import seeds
 from tactile_tutorial.checks import check_array, check_choice, check_flag, check_instance, check_number, shown
 from tactile_tutorial.evaluation import success_rates
 from tactile_tutorial.grasp_env import TactileGraspEnv
@@ -19,7 +24,7 @@ from tactile_tutorial.rollout import rollout
 
 
 MIN_FIT = 5
-"""``information_bound`` fits on at least this many episodes: the knn model averages 5 neighbours, and fewer
+"""``decoder_baseline`` fits on at least this many episodes: the knn model averages 5 neighbours, and fewer
 episodes than that would predict their mean whatever the observation."""
 
 
@@ -170,22 +175,24 @@ class RecenterController:
         return action
 
 
-def information_bound(touch: bool, n_fit: int = 600, n_eval: int = 100, seed: int = 0, model: str = "knn",
-                      **env_kwargs) -> dict:
-    """Fit on ``n_fit`` episodes (seeds from ``seed + 10**6``), score R^2 and controller success on others.
+def decoder_baseline(touch: bool, n_fit: int = 600, n_eval: int = 100, seed: int = seeds.EVALUATION,
+                     model: str = "knn", **env_kwargs) -> dict:
+    """Fit a decoder on ``n_fit`` episodes (seeds from ``seeds.DECODER_FIT``); score its R^2 and the success of
+    a ``RecenterController`` on it, on the evaluation seeds ``seed .. seed + n_eval - 1`` per object.
 
     ``model`` is ``"knn"`` (``NearestNeighbours``, the default: it assumes nothing about the relation's
     shape) or ``"ridge"`` (``RidgeModel``). Returns ``{"r2": (x, y), "success": {object: rate}, "model"}``.
-    The fitting seeds are disjoint from the evaluation seeds ``seed .. seed + n_eval - 1`` used everywhere
-    else.
     """
-    check_choice("information_bound: model", model, ("knn", "ridge"))
-    check_flag("information_bound: touch", touch)
-    check_number("information_bound: n_fit", n_fit, low=MIN_FIT, integer=True)
-    check_number("information_bound: n_eval", n_eval, low=1, integer=True)
-    check_number("information_bound: seed", seed, low=0, integer=True)
+    check_choice("decoder_baseline: model", model, ("knn", "ridge"))
+    check_flag("decoder_baseline: touch", touch)
+    check_number("decoder_baseline: n_fit", n_fit, low=MIN_FIT, high=len(seeds.RANGES["DECODER_FIT"]), integer=True)
+    check_number("decoder_baseline: n_eval", n_eval, low=1, integer=True)
+    check_number("decoder_baseline: seed", seed, low=0, integer=True)
+    if seeds.overlaps("DECODER_FIT", seed, max(n_eval, 50)):
+        raise ValueError(f"decoder_baseline: seed={seed} is invalid: allowed: evaluation seeds outside the fitting "
+                         f"range {seeds.RANGES['DECODER_FIT']}")
     env = TactileGraspEnv(touch=touch, **env_kwargs)
-    X, Y, _ = decision_point_dataset(env, n_fit, seed=seed + 10**6)
+    X, Y, _ = decision_point_dataset(env, n_fit, seed=seeds.DECODER_FIT)
     model = NearestNeighbours.fit(X, Y, informative_columns(env)) if model == "knn" else RidgeModel.fit(X, Y)
     X_test, Y_test, _ = decision_point_dataset(env, max(n_eval, 50), seed=seed)
     return {

@@ -347,7 +347,7 @@ def success_bars(ax, groups, bars, ticks=None, ylabel: str = "success rate", tit
     Wilson interval), ``points`` ({group: [rates]}: drawn as dots, e.g. one per training seed), ``color``,
     ``hatch`` and ``fill`` (False: outline only, e.g. a paper's number). ``ticks``: a list of dicts with
     ``label``, ``values`` ({group: rate}), ``color``, ``ls``: each drawn as a short horizontal line across
-    its group (e.g. a scripted floor or an information bound). Returns ``ax``.
+    its group (e.g. a scripted floor or a decoder baseline). Returns ``ax``.
     """
     groups = list(groups)
     n = len(bars)

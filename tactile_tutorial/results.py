@@ -1,8 +1,11 @@
-"""The results of trained runs: model cards, the scripted baselines and bounds, and the comparison table.
+"""The results of trained runs: model cards, the baselines, and the comparison tables.
 
-- ``evaluate_run``: a run's best checkpoint on seeds ``0 .. trials - 1`` per object; writes its model card;
-- ``baseline_rows``: the scripted floor and ceiling and each arm's information bound on the same seeds;
-- ``write_results``: the table across seeds beside the paper's, as ``results.json`` and ``results.md``.
+Two seed splits (``seeds``): the paper-style table on seeds ``0 .. trials - 1`` per object, which design
+variants were compared on, and the **test** table on seeds from ``seeds.TEST``, which nothing was tuned on.
+
+- ``evaluate_run``: a run's best checkpoint on both splits; writes its model card;
+- ``baseline_row``: one baseline (the scripted floor or ceiling, or an arm's decoder) on a split's seeds;
+- ``write_results``: the tables across seeds beside the paper's, as ``results.json`` and ``results.md``.
 
 ``python -m tactile_tutorial results`` and ``reproduce`` call these.
 """
@@ -15,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial import checkpoints, runs
+from tactile_tutorial import checkpoints, runs, seeds
 from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
 from tactile_tutorial.evaluation import PAPER_TABLE, evaluate, load_policy, success_rates, success_table
 from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.information import information_bound
+from tactile_tutorial.information import decoder_baseline
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.statistics import bootstrap_interval, compare_arms, mcnemar, wilson_interval
 from tactile_tutorial.training import TrainConfig
@@ -41,16 +44,24 @@ def train_command(config: dict, out) -> str:
     return command
 
 
-def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES) -> dict:
-    """Evaluate a run's best checkpoint on seeds 0..trials-1 per object; write its model card; return it."""
+def evaluate_split(policy, env: TactileGraspEnv, objects, trials: int, first_seed: int) -> dict:
+    """A policy on seeds ``first_seed .. first_seed + trials - 1`` per object: the record a model card keeps."""
+    started = time.time()
+    outcomes = evaluate(policy, env, objects, n_trials=trials, seed=first_seed)
+    return {"trials_per_object": trials, "seeds": seeds.describe(first_seed, trials), "deterministic": True,
+            "success": success_table({"run": outcomes})["run"],
+            "outcomes": {k: [int(x) for x in v] for k, v in outcomes.items()},
+            "wall_time_s": round(time.time() - started, 1)}
+
+
+def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES, test_trials: int = 0) -> dict:
+    """Evaluate a run's best checkpoint on the paper-style seeds (``trials`` per object) and, if
+    ``test_trials``, on the test seeds; write its model card; return it."""
     state = runs.read_state(run_dir)
     config = state["config"]
     env = TactileGraspEnv(object=list(objects), touch=config["touch"], **config["env_kwargs"])
     checkpoint = runs.checkpoint_dir(run_dir, "best")
     model = load_policy(checkpoint, env)
-    started = time.time()
-    outcomes = evaluate(model, env, objects, n_trials=trials)
-    table = success_table({"run": outcomes})["run"]
     card = {
         "command": train_command(config, run_dir),
         "arm": runs.arm_name(config["touch"]),
@@ -63,75 +74,125 @@ def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES) -> dict:
         "config": config,
         "checkpoint": str(checkpoint.relative_to(run_dir)),
         "sha256": checkpoints.digest(checkpoint),
-        "evaluation": {"trials_per_object": trials, "seeds": f"0..{trials - 1}", "deterministic": True,
-                       "success": table, "outcomes": {k: [int(x) for x in v] for k, v in outcomes.items()},
-                       "wall_time_s": round(time.time() - started, 1)},
+        "evaluation": evaluate_split(model, env, objects, trials, seeds.EVALUATION),
     }
+    if test_trials:
+        card["test"] = evaluate_split(model, env, objects, test_trials, seeds.TEST)
     runs.atomic_write_text(run_dir / runs.MODEL_CARD, json.dumps(card, indent=1))
     return card
 
 
-def baseline_rows(trials: int, n_fit: int = 600) -> dict[str, dict[str, float]]:
-    """Scripted floor and ceiling, and each arm's information bound, on the evaluation seeds."""
+BASELINES = {
+    "trust the estimate (scripted floor)": "floor",
+    "oracle (scripted ceiling)": "oracle",
+    "decoder baseline (k-NN), touch": "decoder_touch",
+    "decoder baseline (k-NN), no touch": "decoder_no_touch",
+}
+"""The baseline rows of the tables, by label: the scripted floor (close at the noisy estimate) and ceiling (move
+to the true pose first), and each arm's decoder (``information.decoder_baseline``: re-centre once on a
+nearest-neighbour decoding of that arm's observation; a baseline, not a bound)."""
+
+
+def baseline_row(label: str, trials: int, first_seed: int = seeds.EVALUATION, n_fit: int = 600) -> dict[str, float]:
+    """Success per object of the baseline ``label`` (a key of ``BASELINES``) on ``trials`` seeds per object."""
+    kind = BASELINES[label]
+    if kind.startswith("decoder"):
+        return decoder_baseline(kind == "decoder_touch", n_fit=n_fit, n_eval=trials, seed=first_seed,
+                                object=list(OBJECT_NAMES))["success"]
     env = TactileGraspEnv(object=list(OBJECT_NAMES))
-    rows = {"trust the estimate (scripted floor)": success_rates(planned_pose_policy, env, OBJECT_NAMES, trials),
-            "oracle (scripted ceiling)": success_rates(oracle_policy, env, OBJECT_NAMES, trials)}
-    for touch in (True, False):
-        bound = information_bound(touch, n_fit=n_fit, n_eval=trials, object=list(OBJECT_NAMES))
-        rows[f"information bound, {'touch' if touch else 'no touch'}"] = bound["success"]
-    return rows
+    policy = planned_pose_policy if kind == "floor" else oracle_policy
+    return success_rates(policy, env, OBJECT_NAMES, trials, seed=first_seed)
 
 
-def outcome_matrix(arm_cards: list[dict], objects=OBJECT_NAMES) -> np.ndarray:
-    """(training runs, evaluation episodes) 0/1 outcomes of one arm's model cards, objects after one another,
-    runs in seed order (so two arms' matrices pair episode for episode)."""
+TEST_BASELINES = ("trust the estimate (scripted floor)", "oracle (scripted ceiling)")
+"""The baselines the test table carries: the scripted floor and ceiling. The decoders are left out there (each
+fits and plays another 3,000 episodes); the paper-style table has them."""
+
+
+def outcome_matrix(arm_cards: list[dict], objects=OBJECT_NAMES, split: str = "evaluation") -> np.ndarray:
+    """(training runs, evaluation episodes) 0/1 outcomes of one arm's model cards on a split, objects after one
+    another, runs in seed order (so two arms' matrices pair episode for episode)."""
     ordered = sorted(arm_cards, key=lambda c: c["seed"])
-    return np.array([np.concatenate([c["evaluation"]["outcomes"][o] for o in objects]) for c in ordered], float)
+    return np.array([np.concatenate([c[split]["outcomes"][o] for o in objects]) for c in ordered], float)
 
 
-def paired_comparison(cards: list[dict]) -> dict | None:
+def paired_comparison(cards: list[dict], split: str = "evaluation") -> dict | None:
     """McNemar's test on the discordant episodes and two-level bootstrap intervals (``statistics``), when both
     arms have the same seeds and episodes; None otherwise."""
     by_arm = {arm: [c for c in cards if c["arm"] == arm] for arm in runs.ARMS}
     if sorted(c["seed"] for c in by_arm["touch"]) != sorted(c["seed"] for c in by_arm["no_touch"]) or not by_arm["touch"]:
         return None
-    a, b = outcome_matrix(by_arm["touch"]), outcome_matrix(by_arm["no_touch"])
+    a, b = outcome_matrix(by_arm["touch"], split=split), outcome_matrix(by_arm["no_touch"], split=split)
     if a.shape != b.shape:
         return None
     return {**mcnemar(a, b), "touch": bootstrap_interval(a), "no_touch": bootstrap_interval(b),
             "difference": bootstrap_interval(a, paired_with=b)}
 
 
-def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eval_time, total_time) -> dict:
-    """The comparison table across seeds, beside the paper's and the baselines, as JSON and Markdown."""
+def arm_summary(cards: list[dict], split: str) -> dict:
+    """Per object, for one arm's model cards on one split (``"evaluation"`` or ``"test"``): the mean over
+    training runs, their sd and per-run rates, the pooled Wilson interval and the two-level bootstrap interval
+    (runs and seeds resampled), with the pooled counts."""
+    per_object = {}
+    for name in OBJECT_NAMES:
+        rates = [c[split]["success"][name]["rate"] for c in cards]
+        k = sum(sum(c[split]["outcomes"][name]) for c in cards)
+        n = sum(len(c[split]["outcomes"][name]) for c in cards)
+        per_object[name] = {"mean": float(np.mean(rates)), "sd": float(np.std(rates)), "per_seed": rates,
+                            "pooled_ci": wilson_interval(k, n), "k": k, "n": n}
+        if split != "evaluation":  # the paper-style table keeps its mean ± sd cells
+            per_object[name]["bootstrap_ci"] = bootstrap_interval(outcome_matrix(cards, (name,), split))
+    return per_object
+
+
+def pooled_comparisons(arms: dict, cards: list[dict], split: str) -> tuple[dict, dict | None]:
+    """The unpaired pooled comparison (``compare_arms``) and the paired one (``paired_comparison``)."""
+    t, nt = arms["touch"], arms["no_touch"]
+    pooled = compare_arms(sum(v["k"] for v in t.values()), sum(v["n"] for v in t.values()),
+                          sum(v["k"] for v in nt.values()), sum(v["n"] for v in nt.values()))
+    return pooled, paired_comparison(cards, split)
+
+
+def paired_sentence(pr: dict) -> str:
+    return (f"Paired over the same evaluation episodes (the arms' runs paired by training seed): touch alone "
+            f"succeeded in {pr['a_only']}, no touch alone in {pr['b_only']}; exact one-sided McNemar p = "
+            f"{pr['p_exact']:.2g}. Two-level bootstrap 95 % intervals (training runs and evaluation seeds "
+            f"resampled): touch {pr['touch'][0]:.1%}–{pr['touch'][1]:.1%}, no touch "
+            f"{pr['no_touch'][0]:.1%}–{pr['no_touch'][1]:.1%}, difference {100 * pr['difference'][0]:+.1f} to "
+            f"{100 * pr['difference'][1]:+.1f} points.")
+
+
+def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eval_time, total_time,
+                  test_baselines: dict | None = None) -> dict:
+    """The comparison tables across seeds, beside the paper's and the baselines, as JSON and Markdown: the
+    paper-style table, and the test table when every card has a ``test`` evaluation."""
     results = {"arms": {}, "paper": PAPER_TABLE, "baselines": baselines,
                "train_time_s": None if train_time is None else round(train_time),
                "eval_time_s": round(eval_time), "total_time_s": round(total_time),
                "trials_per_object": cards[0]["evaluation"]["trials_per_object"],
                "seeds": sorted({c["seed"] for c in cards})}
-    for arm in ("touch", "no_touch"):
-        arm_cards = [c for c in cards if c["arm"] == arm]
-        per_object = {}
-        for name in OBJECT_NAMES:
-            rates = [c["evaluation"]["success"][name]["rate"] for c in arm_cards]
-            k = sum(sum(c["evaluation"]["outcomes"][name]) for c in arm_cards)
-            n = sum(len(c["evaluation"]["outcomes"][name]) for c in arm_cards)
-            per_object[name] = {"mean": float(np.mean(rates)), "sd": float(np.std(rates)), "per_seed": rates,
-                                "pooled_ci": wilson_interval(k, n), "k": k, "n": n}
-        results["arms"][arm] = per_object
+    by_arm = {arm: [c for c in cards if c["arm"] == arm] for arm in ("touch", "no_touch")}
+    for arm, arm_cards in by_arm.items():
+        results["arms"][arm] = arm_summary(arm_cards, "evaluation")
         results.setdefault("runs", {})[arm] = {
             "wall_time_s": [c["wall_time_s"] for c in arm_cards], "best_step": [c["best_step"] for c in arm_cards],
             "steps": [c["steps"] for c in arm_cards], "command": [c["command"] for c in arm_cards]}
+    results["touch_vs_no_touch"], results["paired"] = pooled_comparisons(results["arms"], cards, "evaluation")
+    if all("test" in c for c in cards) and len({c["test"]["seeds"] for c in cards}) == 1:
+        test = {"trials_per_object": cards[0]["test"]["trials_per_object"], "seeds": cards[0]["test"]["seeds"],
+                "arms": {arm: arm_summary(arm_cards, "test") for arm, arm_cards in by_arm.items()},
+                "baselines": test_baselines or {}}
+        test["touch_vs_no_touch"], test["paired"] = pooled_comparisons(test["arms"], cards, "test")
+        results["test"] = test
+    runs.atomic_write_text(out / runs.RESULTS_JSON, json.dumps(results, indent=1))
     t, nt = results["arms"]["touch"], results["arms"]["no_touch"]
     k_t, n_t = sum(v["k"] for v in t.values()), sum(v["n"] for v in t.values())
     k_n, n_n = sum(v["k"] for v in nt.values()), sum(v["n"] for v in nt.values())
-    results["touch_vs_no_touch"] = compare_arms(k_t, n_t, k_n, n_n)
-    results["paired"] = paired_comparison(cards)
-    runs.atomic_write_text(out / runs.RESULTS_JSON, json.dumps(results, indent=1))
     header = "| | " + " | ".join(OBJECT_NAMES) + " |"
     lines = [f"Success over {results['trials_per_object']} seeded trials per object (seeds 0..."
-             f"{results['trials_per_object'] - 1}); PPO rows: mean ± sd over training seeds {results['seeds']}, "
-             "best checkpoint by validation seeds.", "", header, "|---" * (len(OBJECT_NAMES) + 1) + "|"]
+             f"{results['trials_per_object'] - 1}, the paper-style table: design variants were compared on these "
+             f"seeds); PPO rows: mean ± sd over training seeds {results['seeds']}, best checkpoint by validation "
+             "seeds.", "", header, "|---" * (len(OBJECT_NAMES) + 1) + "|"]
 
     def pct(value):
         return "" if value is None else f"{value:.0%}"
@@ -148,13 +209,9 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
                  f"p = {c['p_fisher']:.2g}, two-proportion z = {c['z']:.2f}, p = {c['p_two_proportion']:.2g} (these "
                  "treat the trials as independent; they are not).")
     if results["paired"]:
-        pr = results["paired"]
-        lines.append(f"Paired over the same evaluation episodes (the arms' runs paired by training seed): touch alone "
-                     f"succeeded in {pr['a_only']}, no touch alone in {pr['b_only']}; exact one-sided McNemar p = "
-                     f"{pr['p_exact']:.2g}. Two-level bootstrap 95 % intervals (training runs and evaluation seeds "
-                     f"resampled): touch {pr['touch'][0]:.1%}–{pr['touch'][1]:.1%}, no touch "
-                     f"{pr['no_touch'][0]:.1%}–{pr['no_touch'][1]:.1%}, difference {100 * pr['difference'][0]:+.1f} to "
-                     f"{100 * pr['difference'][1]:+.1f} points.")
+        lines.append(paired_sentence(results["paired"]))
+    if "test" in results:
+        lines += markdown_test_table(results["test"])
     for arm, label in (("touch", "with touch"), ("no_touch", "without touch")):
         arm_runs = results["runs"][arm]
         lines.append(f"Runs {label}: {min(arm_runs['wall_time_s']):.0f}–{max(arm_runs['wall_time_s']):.0f} s of training "
@@ -169,3 +226,28 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
     return results
 
 
+
+
+def markdown_test_table(test: dict) -> list[str]:
+    """The Markdown lines of the test table (``write_results``'s ``results["test"]``)."""
+    first = test["seeds"].split("..")[0]
+    lines = ["", f"**Test table**: {test['trials_per_object']} seeded trials per object on seeds {test['seeds']} "
+             f"(`seeds.TEST`), fixed before any run was scored on them and never used for a design choice, "
+             "training or validation. PPO rows: mean over the training seeds with a two-level bootstrap 95 % "
+             "interval (training runs and evaluation seeds resampled).", "",
+             "| | " + " | ".join(OBJECT_NAMES) + " |", "|---" * (len(OBJECT_NAMES) + 1) + "|"]
+    for arm, label in (("touch", "PPO with touch (ours)"), ("no_touch", "PPO without touch (ours)")):
+        row = test["arms"][arm]
+        lines.append(f"| {label} | " + " | ".join(
+            f"{row[n]['mean']:.1%} ({row[n]['bootstrap_ci'][0]:.1%}–{row[n]['bootstrap_ci'][1]:.1%})"
+            for n in OBJECT_NAMES) + " |")
+    for label, row in test["baselines"].items():
+        lines.append(f"| {label} | " + " | ".join(f"{row[n]:.1%}" for n in OBJECT_NAMES) + " |")
+    t, nt = test["arms"]["touch"], test["arms"]["no_touch"]
+    c = test["touch_vs_no_touch"]
+    lines.append(f"\nPooled on the test seeds (from {first}): touch {sum(v['k'] for v in t.values())}/"
+                 f"{sum(v['n'] for v in t.values())}, no touch {sum(v['k'] for v in nt.values())}/"
+                 f"{sum(v['n'] for v in nt.values())}; one-sided Fisher p = {c['p_fisher']:.2g} (unpaired).")
+    if test["paired"]:
+        lines.append(paired_sentence(test["paired"]))
+    return lines

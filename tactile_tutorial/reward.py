@@ -7,8 +7,9 @@ Penalties have negative scales. The env returns both (``info["raw_terms"]``, ``i
 episode logged once can be re-weighted offline under any config (``weigh_array``), exactly.
 
 The paper's reward is ``R_grasp = beta T - gamma |G_diff[:3]| - |G_diff[7:]| - D_diff - O_diff``. Its beta is
-the ``contact`` scale and its gamma minus the ``hand_displacement`` scale; no symbol here is shared with PPO's
-discount (``TrainConfig.gamma``).
+the ``contact`` scale and its gamma minus the ``hand_displacement`` scale. The notebooks write ``N_c`` for the
+paper's T and ``w_h`` for its gamma, so that T and gamma keep one meaning each (notebook 07's episode length and
+PPO's discount, ``TrainConfig.gamma``).
 """
 from __future__ import annotations
 

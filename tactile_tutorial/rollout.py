@@ -1,5 +1,5 @@
 """One rollout, one policy protocol: every episode in the package (evaluation, the baselines, the
-information bound, training's validation, the notebooks' recordings) runs through ``rollout``.
+decoder baseline, training's validation, the notebooks' recordings) runs through ``rollout``.
 
 A *policy* is a callable ``policy(obs, env) -> action``, where ``env`` is the task env (``env.unwrapped``)
 for scripted policies that read its public accessors; learned policies ignore it. ``as_policy`` adapts

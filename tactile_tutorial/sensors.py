@@ -15,7 +15,7 @@ registered by name, with no edit to the hand or the env:
 
 ``SENSORS`` maps names to designs; ``sensor_from_dict`` builds one from JSON (the CLI's ``--env-kwargs``).
 ``TactileFeatures`` turns images into the observation's readings (the paper's downsampling, then one
-``transform``): the env, the baselines, the information bound and the notebooks all read touch through it.
+``transform``): the env, the baselines, the decoder baseline and the notebooks all read touch through it.
 """
 from __future__ import annotations
 

@@ -21,15 +21,13 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial import runs
+from tactile_tutorial import runs, seeds
 from tactile_tutorial.evaluation import LearnedPolicy, success_rates
 from tactile_tutorial.extras import require
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.checks import check_number
 from tactile_tutorial.objects import PAPER_OBJECTS, object_names
 
-VALIDATION_SEED = 50_000
-"""validation episodes use seeds from here on; evaluation uses 0..n-1, training envs 10**6 + ..."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +69,8 @@ class TrainConfig:
     checkpoint_every: int = 50_000
     """steps between periodic checkpoints (and validation)."""
     n_validation: int = 25
-    """validation episodes per object at each checkpoint, on seeds VALIDATION_SEED + i."""
+    """validation episodes per object at each checkpoint, on seeds ``seeds.VALIDATION`` + i (object k's shifted
+    by k x ``seeds.VALIDATION_STAGGER``)."""
     env_kwargs: dict = field(default_factory=dict)
     """extra TactileGraspEnv arguments (noise, phase lengths, ...), the same for both arms."""
     train_noise_scale: float = 1.5
@@ -91,8 +90,10 @@ class TrainConfig:
         if self.batch_size > rollout or rollout % self.batch_size:
             raise ValueError(f"TrainConfig.batch_size={self.batch_size!r} is invalid: allowed: a divisor of the rollout, "
                              f"n_envs x n_steps = {rollout} (each PPO epoch splits it into whole minibatches)")
-        check_number("TrainConfig.n_validation", self.n_validation, low=0, integer=True)
-        check_number("TrainConfig.seed", self.seed, low=0, integer=True)
+        # objects' validation seeds must not run into each other's, nor training seeds into the next range
+        check_number("TrainConfig.n_validation", self.n_validation, low=0, high=seeds.VALIDATION_STAGGER,
+                     integer=True)
+        check_number("TrainConfig.seed", self.seed, low=0, high=999, integer=True)
         check_number("TrainConfig.learning_rate", self.learning_rate, low=0, low_open=True)
         check_number("TrainConfig.gamma", self.gamma, low=0, high=1)
         check_number("TrainConfig.gae_lambda", self.gae_lambda, low=0, high=1)
@@ -144,7 +145,7 @@ def make_env(config: TrainConfig, index: int = 0):
         kwargs["noise_scale"] = config.train_noise_scale * kwargs.get("noise_scale", 1.0)
         base = TactileGraspEnv(object=list(config.objects), touch=config.touch, **kwargs)
         env = Monitor(base, info_keywords=("is_success",))
-        env.reset(seed=10**6 + 1000 * config.seed + index)
+        env.reset(seed=seeds.TRAINING + 1000 * config.seed + index)
         return env
 
     return _init
@@ -161,16 +162,11 @@ def versions() -> dict:
             "numpy": np.__version__}
 
 
-VALIDATION_STAGGER = 10_000
-"""object i's validation seeds start at ``VALIDATION_SEED + i * VALIDATION_STAGGER``. A seed fixes the pose
-error whatever the object, so with shared seeds the 4 x 25 episodes held only 25 errors (easy draws made every
-object look easy at once); staggered, they hold 100."""
-
-
 def validate(policy, config: TrainConfig) -> dict[str, float]:
     """Success per training object on the validation seeds (the run's env, its own noise)."""
     env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
-    return success_rates(policy, env, config.objects, config.n_validation, VALIDATION_SEED, VALIDATION_STAGGER)
+    return success_rates(policy, env, config.objects, config.n_validation, seeds.VALIDATION,
+                         seeds.VALIDATION_STAGGER)
 
 
 STATS_WINDOW = 100

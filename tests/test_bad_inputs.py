@@ -35,8 +35,9 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from tactile_tutorial import (constraints, contacts, hand, information, learning_curves, noise,  # noqa: E402
-                              objects, observation, recording, rendering, reward, rollout, schedule, sensors,
-                              statistics)
+                              objects, observation, recording, rendering, reward, rollout, schedule, seeds,
+                              sensors, statistics)
+from tactile_tutorial.training import TrainConfig  # noqa: E402
 from tactile_tutorial.baselines import planned_pose_policy  # noqa: E402
 from tactile_tutorial.grasp_env import TactileGraspEnv  # noqa: E402
 from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels, pad_spec  # noqa: E402
@@ -95,6 +96,14 @@ def finished_env():
         _, _, terminated, truncated, _ = e.step(np.zeros(e.action_space.shape))
         if terminated or truncated:
             return e
+
+
+def noisy_state() -> dict:
+    """The state of a sphere env with tactile noise, one step into an episode (a plain env refuses it)."""
+    e = TactileGraspEnv(object="sphere", tactile_noise={"force_sigma": 0.1})
+    e.reset(seed=0)
+    e.step(np.zeros(e.action_space.shape))
+    return e.get_state()
 
 
 def blown_up_env():
@@ -302,11 +311,18 @@ CASES: list[Case] = [Case(*row) for row in [
     ("TactileGraspEnv(hand='big')", lambda: E(hand="big"), ValueError, q("hand='big' is invalid")),
     ("TactileGraspEnv(hand={'finger_kp': nan})", lambda: E(hand={"finger_kp": NAN}), ValueError, q("HandConfig.finger_kp=nan is invalid")),
     ("TactileGraspEnv(hand={'sensor': {'pitch': 'a'}})", lambda: E(hand={"sensor": {"pitch": "a"}}), ValueError, q("TaxelPadConfig.pitch='a' is invalid")),
+    ("TactileGraspEnv(tactile_noise={'force_sigma': -0.1})", lambda: E(tactile_noise={"force_sigma": -0.1}), ValueError, q("TactileNoise.force_sigma=-0.1 is invalid: allowed: a finite number >= 0")),
+    ("TactileGraspEnv(tactile_noise={'dead_fraction': 1.5})", lambda: E(tactile_noise={"dead_fraction": 1.5}), ValueError, q("TactileNoise.dead_fraction=1.5 is invalid: allowed: a finite number >= 0 and <= 1")),
+    ("TactileGraspEnv(tactile_noise={'gain_sigma': nan})", lambda: E(tactile_noise={"gain_sigma": NAN}), ValueError, q("TactileNoise.gain_sigma=nan is invalid")),
+    ("TactileGraspEnv(tactile_noise={'delay': 2})", lambda: E(tactile_noise={"delay": 2}), ValueError, q("TactileNoise.delay=2 is invalid: allowed: 0 or 1")),
+    ("TactileGraspEnv(tactile_noise={'sigma': 0.1})", lambda: E(tactile_noise={"sigma": 0.1}), ValueError, q("tactile_noise={'sigma': 0.1} is invalid: unknown fields ['sigma']; allowed: ['force_sigma'")),
+    ("TactileGraspEnv(tactile_noise=0.1)", lambda: E(tactile_noise=0.1), ValueError, q("tactile_noise=0.1 is invalid: allowed: None, a TactileNoise or a dict")),
     ("TactileGraspEnv(objekt='sphere')", lambda: TactileGraspEnv(objekt="sphere"), TypeError, q("unexpected keyword argument 'objekt'")),
     # --- reset and step --------------------------------------------------------------------------------
     ("env.reset(options={'pose_error': [nan, 0, 0, 0]})", lambda: fresh_env().reset(seed=0, options={"pose_error": [NAN, 0, 0, 0]}), ValueError, q("options['pose_error']=[nan, 0, 0, 0] is invalid: allowed: 4 finite numbers")),
     ("env.reset(options={'pose_error': [0, 0, 0]})", lambda: fresh_env().reset(seed=0, options={"pose_error": [0, 0, 0]}), ValueError, q("options['pose_error']=[0, 0, 0] is invalid")),
     ("env.reset(options={'pose_error': 'big'})", lambda: fresh_env().reset(seed=0, options={"pose_error": "big"}), ValueError, q("options['pose_error']='big' is invalid")),
+    ("env.set_state(a state saved with tactile noise)", lambda: TactileGraspEnv(object="sphere").set_state(noisy_state()), ValueError, q("state is invalid: it was saved with tactile noise")),
     ("env.reset(options={'object': 'cube'})", lambda: fresh_env().reset(seed=0, options={"object": "cube"}), ValueError, q("options['object']='cube' is invalid: allowed: ['sphere']")),
     ("env.reset(options={'object': ''})", lambda: fresh_env().reset(seed=0, options={"object": ""}), ValueError, q("options['object']='' is invalid")),
     ("env.reset(options={'object': ['sphere']})", lambda: fresh_env().reset(seed=0, options={"object": ["sphere"]}), ValueError, q("options['object']=['sphere'] is invalid")),
@@ -536,6 +552,13 @@ CASES: list[Case] = [Case(*row) for row in [
     ("PoseNoise(yaw_sigma=nan)", lambda: noise.PoseNoise(yaw_sigma=NAN), ValueError, q("yaw_noise=nan is invalid")),
     ("PoseNoise(scale=-1)", lambda: noise.PoseNoise(scale=-1), ValueError, q("noise_scale=-1 is invalid")),
     ("PoseNoise(jitter='a')", lambda: noise.PoseNoise(jitter="a"), ValueError, q("estimate_jitter='a' is invalid")),
+    ("TactileNoise(force_sigma='a')", lambda: noise.TactileNoise(force_sigma="a"), ValueError, q("TactileNoise.force_sigma='a' is invalid")),
+    ("TactileNoise(dead_fraction=-0.1)", lambda: noise.TactileNoise(dead_fraction=-0.1), ValueError, q("TactileNoise.dead_fraction=-0.1 is invalid")),
+    ("TactileNoise(gain_sigma=-1)", lambda: noise.TactileNoise(gain_sigma=-1), ValueError, q("TactileNoise.gain_sigma=-1 is invalid")),
+    ("TactileNoise(delay=1.0)", lambda: noise.TactileNoise(delay=1.0), ValueError, q("TactileNoise.delay=1.0 is invalid: allowed: 0 or 1")),
+    ("TactileNoise(delay=True)", lambda: noise.TactileNoise(delay=True), ValueError, q("TactileNoise.delay=True is invalid")),
+    ("TactileNoise.from_dict([0.1])", lambda: noise.TactileNoise.from_dict([0.1]), ValueError, q("tactile_noise=[0.1] is invalid")),
+    ("TactileNoise().episode(np.random, (3, 3, 5))", lambda: noise.TactileNoise().episode(np.random, (3, 3, 5)), TypeError, q("TactileNoise.episode: source=<module 'numpy.random'> is invalid")),
     ("Slice(name='')", lambda: observation.Slice("", "d", "1", lambda env: 1, lambda env, f: [0]), ValueError, q("Slice.name='' is invalid")),
     ("Slice(fill=3)", lambda: observation.Slice("x", "d", "1", lambda env: 1, 3), TypeError, q("Slice.fill=3 is invalid")),
     ("RewardConfig(scales={'foo': 1})", lambda: reward.RewardConfig(scales={"foo": 1}), ValueError, q("RewardConfig.scales: unknown terms ['foo']")),
@@ -567,7 +590,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("rollout(env, a policy returning 3 actions, 0)", lambda: rollout.rollout(env(), lambda o, e: np.zeros(3), 0), ValueError, q("action has shape (3,)")),
     ("DecisionRecorder(env).arrays(objects='sphere')", lambda: recording.DecisionRecorder(env()).arrays("sphere"), ValueError, q("objects='sphere' is invalid") + ".*\\['sphere'\\]"),
     ("EpisodeRecorder(None)", lambda: recording.EpisodeRecorder(None), TypeError, q("EpisodeRecorder: env=None is invalid")),
-    # --- statistics, learning curves, the information bound, budgets -----------------------------------
+    # --- statistics, learning curves, the decoder baseline, budgets -----------------------------------
     ("wilson_interval(5, 3) (k > n)", lambda: statistics.wilson_interval(5, 3), ValueError, q("wilson_interval: successes=5 is invalid: allowed: an integer >= 0 and <= 3")),
     ("wilson_interval(-1, 3)", lambda: statistics.wilson_interval(-1, 3), ValueError, q("wilson_interval: successes=-1 is invalid")),
     ("wilson_interval(0, 0)", lambda: statistics.wilson_interval(0, 0), ValueError, q("wilson_interval: n=0 is invalid")),
@@ -601,13 +624,17 @@ CASES: list[Case] = [Case(*row) for row in [
     ("locate_phases(steps, returns, low=0.9, high=0.1)", lambda: learning_curves.locate_phases(STEPS, RETURNS, low=0.9, high=0.1), ValueError, q("locate_phases: low=0.9, high=0.1 are invalid")),
     ("locate_phases(steps, returns, end_fraction=0)", lambda: learning_curves.locate_phases(STEPS, RETURNS, end_fraction=0), ValueError, q("locate_phases: end_fraction=0 is invalid")),
     ("seed_curves([])", lambda: learning_curves.seed_curves([]), ValueError, q("seed_curves: runs=[] is invalid")),
-    ("information_bound(True, n_fit=0)", lambda: information.information_bound(True, n_fit=0, n_eval=1), ValueError, q("information_bound: n_fit=0 is invalid: allowed: an integer >= 5")),
-    ("information_bound(True, n_fit=2.5)", lambda: information.information_bound(True, n_fit=2.5, n_eval=1), ValueError, q("information_bound: n_fit=2.5 is invalid")),
-    ("information_bound(True, n_fit=20, n_eval=0)", lambda: information.information_bound(True, n_fit=20, n_eval=0), ValueError, q("information_bound: n_eval=0 is invalid")),
-    ("information_bound(True, model='svm')", lambda: information.information_bound(True, model="svm"), ValueError, q("information_bound: model='svm' is invalid: allowed: one of ['knn', 'ridge']")),
-    ("information_bound('yes')", lambda: information.information_bound("yes"), ValueError, q("information_bound: touch='yes' is invalid")),
-    ("information_bound(True, n_fit=20, n_eval=1, seed=-1)", lambda: information.information_bound(True, n_fit=20, n_eval=1, seed=-1), ValueError, q("information_bound: seed=-1 is invalid")),
-    ("information_bound(True, n_fit=20, n_eval=1, objekt='x')", lambda: information.information_bound(True, n_fit=20, n_eval=1, objekt="x"), TypeError, q("unexpected keyword argument 'objekt'")),
+    ("decoder_baseline(True, n_fit=0)", lambda: information.decoder_baseline(True, n_fit=0, n_eval=1), ValueError, q("decoder_baseline: n_fit=0 is invalid: allowed: an integer >= 5")),
+    ("decoder_baseline(True, n_fit=2.5)", lambda: information.decoder_baseline(True, n_fit=2.5, n_eval=1), ValueError, q("decoder_baseline: n_fit=2.5 is invalid")),
+    ("decoder_baseline(True, n_fit=20, n_eval=0)", lambda: information.decoder_baseline(True, n_fit=20, n_eval=0), ValueError, q("decoder_baseline: n_eval=0 is invalid")),
+    ("decoder_baseline(True, model='svm')", lambda: information.decoder_baseline(True, model="svm"), ValueError, q("decoder_baseline: model='svm' is invalid: allowed: one of ['knn', 'ridge']")),
+    ("decoder_baseline('yes')", lambda: information.decoder_baseline("yes"), ValueError, q("decoder_baseline: touch='yes' is invalid")),
+    ("decoder_baseline(True, n_fit=10**7)", lambda: information.decoder_baseline(True, n_fit=10**7), ValueError, q("decoder_baseline: n_fit=10000000 is invalid: allowed: an integer >= 5 and <= 1,000,000")),
+    ("decoder_baseline(True, seed=seeds.DECODER_FIT) (scored on its own fitting seeds)", lambda: information.decoder_baseline(True, n_fit=5, seed=seeds.DECODER_FIT), ValueError, q("decoder_baseline: seed=2000000 is invalid: allowed: evaluation seeds outside the fitting range")),
+    ("TrainConfig(seed=1000) (training seeds would leave their range)", lambda: TrainConfig(seed=1000), ValueError, q("TrainConfig.seed=1000 is invalid: allowed: an integer >= 0 and <= 999")),
+    ("TrainConfig(n_validation=20000)", lambda: TrainConfig(n_validation=20000), ValueError, q("TrainConfig.n_validation=20000 is invalid: allowed: an integer >= 0 and <= 10000")),
+    ("decoder_baseline(True, n_fit=20, n_eval=1, seed=-1)", lambda: information.decoder_baseline(True, n_fit=20, n_eval=1, seed=-1), ValueError, q("decoder_baseline: seed=-1 is invalid")),
+    ("decoder_baseline(True, n_fit=20, n_eval=1, objekt='x')", lambda: information.decoder_baseline(True, n_fit=20, n_eval=1, objekt="x"), TypeError, q("unexpected keyword argument 'objekt'")),
     ("decision_point_dataset(env, -1)", lambda: information.decision_point_dataset(env(), -1), ValueError, q("decision_point_dataset: n_episodes=-1 is invalid")),
     ("decision_point_dataset(env, 1, lag=100) (past the episode)", lambda: information.decision_point_dataset(env(), 1, lag=100), ValueError, q("decision_point_dataset: lag=100 is invalid: allowed: an integer >= 0 and <= 23")),
     ("RidgeModel.fit(X, Y of other rows)", lambda: information.RidgeModel.fit(np.ones((4, 2)), np.ones((3, 2))), ValueError, q("RidgeModel.fit: X of shape (4, 2) and Y of shape (3, 2) are invalid")),
@@ -644,6 +671,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("cli: train --env-kwargs '{\"hand\": {\"sensor\": {\"size\": \"1\"}}}'", lambda: cli(*TRAIN, "--env-kwargs", '{"hand": {"sensor": {"size": "1"}}}'), SystemExit, q("TaxelPadConfig.size='1' is invalid")),
     ("cli: train --env-kwargs '{\"hand\": {\"sensor\": {\"friction\": [NaN, 0, 0]}}}'", lambda: cli(*TRAIN, "--env-kwargs", '{"hand": {"sensor": {"friction": [NaN, 0, 0]}}}'), SystemExit, q("TaxelPadConfig.friction=(nan, 0, 0) is invalid")),
     ("cli: train --env-kwargs '{\"hand\": {\"fingers\": [{\"name\": \"a\"}]}}'", lambda: cli(*TRAIN, "--env-kwargs", '{"hand": {"fingers": [{"name": "a"}]}}'), SystemExit, q("HandConfig.fingers[0]={'name': 'a'} is invalid")),
+    ("cli: train --env-kwargs '{\"tactile_noise\": {\"delay\": 2}}'", lambda: cli(*TRAIN, "--env-kwargs", '{"tactile_noise": {"delay": 2}}'), SystemExit, q("TactileNoise.delay=2 is invalid: allowed: 0 or 1")),
     ("cli: evaluate {scratch}/missing.zip", lambda: cli("evaluate", "{scratch}/missing.zip"), SystemExit, q("missing.zip") + ".*(does not exist|no )"),
     ("cli: evaluate run --trials 0", lambda: cli("evaluate", "run", "--trials", "0"), SystemExit, q("argument --trials: '0' is invalid")),
     ("cli: reproduce --seeds 0 0", lambda: cli("reproduce", "--seeds", "0", "0"), SystemExit, q("--seeds 0 0 is invalid: seeds [0] repeat")),
@@ -751,6 +779,8 @@ def test_valid_inputs_still_pass_the_checks():
     """The checks refuse only what is wrong: the shipped defaults and the documented forms pass them."""
     TaxelPadConfig(friction=[1, 0.005, 0.0001], range=[-0.001, 0.0], solref=(-1000.0, -10.0))
     objects.ObjectShape("egg", geom="ellipsoid", size=(0.03, 0.021, 0.021), rest_height=0.021)
+    assert noise.TactileNoise.from_dict({"force_sigma": 0.5, "dead_fraction": 1, "gain_sigma": 0.5,
+                                         "delay": np.int64(1)}).active and not noise.TactileNoise().active
     hand.HandConfig.from_dict({"fingers": [{"name": "a", "x": 0.0, "side": 1}], "sensor": {"rows": 2}})
     assert tt.force_centroid(np.zeros((3, 3)))[1] == 0.0
     assert tt.budget(full=True, fast=False, verbose=False) in (True, False)

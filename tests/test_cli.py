@@ -40,7 +40,7 @@ def test_results_evaluates_runs_writes_model_cards_and_the_table(tmp_path):
     for touch in (True, False):
         train(TrainConfig(touch=touch, seed=0, **TINY), tmp_path / f"{'touch' if touch else 'no_touch'}_seed0",
               progress_bar=False)
-    main(["results", "--out", str(tmp_path), "--trials", "2", "--bound-fit", "20", "--jobs", "1"])
+    main(["results", "--out", str(tmp_path), "--trials", "2", "--decoder-fit", "20", "--test-trials", "3", "--jobs", "1"])
     card = json.loads((tmp_path / "touch_seed0" / "model_card.json").read_text())
     assert card["arm"] == "touch" and len(card["sha256"]) == 64 and card["steps"] == 256
     assert card["command"].startswith("python -m tactile_tutorial train --touch on --seed 0")
@@ -49,10 +49,22 @@ def test_results_evaluates_runs_writes_model_cards_and_the_table(tmp_path):
     assert {"touch", "no_touch"} == set(results["arms"]) and "p_fisher" in results["touch_vs_no_touch"]
     table = (tmp_path / "results.md").read_text()
     assert "PPO with touch (ours)" in table and "oracle (scripted ceiling)" in table and "95%" in table
+    # the test table: every card holds the test seeds' outcomes, the table their bootstrap intervals
+    assert card["test"]["seeds"] == "10000000..10000002" and len(card["test"]["outcomes"]["sphere"]) == 3
+    assert card["evaluation"]["seeds"] == "0..1"
+    assert "**Test table**: 3 seeded trials per object on seeds 10000000..10000002" in table
+    assert set(results["test"]["baselines"]) == {"trust the estimate (scripted floor)", "oracle (scripted ceiling)"}
+    low, high = results["test"]["arms"]["touch"]["sphere"]["bootstrap_ci"]
+    assert 0 <= low <= results["test"]["arms"]["touch"]["sphere"]["mean"] <= high <= 1
     # the same seeds give the same table, exactly
-    main(["results", "--out", str(tmp_path), "--trials", "2", "--bound-fit", "20", "--jobs", "1"])
+    main(["results", "--out", str(tmp_path), "--trials", "2", "--decoder-fit", "20", "--test-trials", "3", "--jobs", "1"])
     again = json.loads((tmp_path / "results.json").read_text())
     assert again["arms"] == results["arms"] and again["baselines"] == results["baselines"]
+    assert again["test"] == results["test"]
+    # --tabulate rewrites both tables from the cards (and the last run's times), evaluating nothing
+    table = (tmp_path / "results.md").read_text()
+    main(["results", "--out", str(tmp_path), "--tabulate"])
+    assert (tmp_path / "results.md").read_text() == table
 
 
 def test_bad_touch_value_is_rejected(capsys):
@@ -216,13 +228,15 @@ TRAIN = ["train", "--touch", "on", "--out", "x"]
     (TRAIN + ["--seed", "1.5"], ["argument --seed: invalid int value: '1.5'"]),
     (TRAIN + ["--seed", "-1"], ["argument --seed: '-1' is invalid: allowed: an integer >= 0"]),
     (TRAIN + ["--steps", "0"], ["argument --steps: '0' is invalid: allowed: an integer >= 1"]),
-    (["evaluate", "x.zip", "--trials", "0"], ["argument --trials: '0' is invalid: allowed: an integer >= 1"]),
+    (["evaluate", "x.zip", "--trials", "0"], ["argument --trials: '0' is invalid: allowed: an integer in [1, 50000]"]),
     (["reproduce", "--trials", "-5"], ["argument --trials: '-5' is invalid"]),
     (["results", "--trials", "0"], ["argument --trials: '0' is invalid"]),
     (["reproduce", "--jobs", "0"], ["argument --jobs: '0' is invalid: allowed: an integer >= 1"]),
     (["results", "--jobs", "0"], ["argument --jobs: '0' is invalid"]),
-    (["results", "--bound-fit", "0"], ["argument --bound-fit: '0' is invalid: allowed: an integer >= 1"]),
-    (["reproduce", "--bound-fit", "0"], ["argument --bound-fit: '0' is invalid"]),
+    (["results", "--decoder-fit", "4"], ["argument --decoder-fit: '4' is invalid: allowed: an integer in [5, "]),
+    (["results", "--test-trials", "-1"], ["argument --test-trials: '-1' is invalid: allowed: an integer >= 0"]),
+    (["results", "--trials", "50001"], ["argument --trials: '50001' is invalid: allowed: an integer in [1, 50000]"]),
+    (["reproduce", "--decoder-fit", "0"], ["argument --decoder-fit: '0' is invalid"]),
     (["reproduce", "--seeds", "0", "1.5"], ["argument --seeds: invalid int value: '1.5'"]),
     (["reproduce", "--seeds", "0", "0"], ["--seeds 0 0 is invalid: seeds [0] repeat"]),
     (["reproduce", "--steps", "0"], ["argument --steps: '0' is invalid"]),
@@ -270,7 +284,7 @@ def test_library_value_errors_reach_the_user_as_one_line(monkeypatch, capsys):
 def test_reproduce_accepts_every_option_of_results():
     parsers = command_parsers(build_parser())
     options = {o for a in parsers["results"]._actions for o in a.option_strings}
-    assert {"--trials", "--bound-fit", "--jobs", "--out"} <= options
+    assert {"--trials", "--decoder-fit", "--test-trials", "--jobs", "--out"} <= options
     # --tabulate evaluates nothing: it only re-tabulates finished runs, which reproduce has just evaluated
     assert options - {"--tabulate"} <= {o for a in parsers["reproduce"]._actions for o in a.option_strings}
 
@@ -297,12 +311,12 @@ def test_reproduce_trains_every_arm_and_seed_then_passes_its_options_to_results(
     monkeypatch.setattr(cli.subprocess, "Popen", FakeTraining)
     monkeypatch.setattr(cli, "cmd_results", lambda args: seen.update(vars(args)))
     out = tmp_path / "checkpoints"
-    main(["reproduce", "--seeds", "0", "1", "--steps", "2048", "--trials", "7", "--bound-fit", "30",
+    main(["reproduce", "--seeds", "0", "1", "--steps", "2048", "--trials", "7", "--decoder-fit", "30",
           "--jobs", "1", "--out", str(out)])
     assert len(started) == 4 and all("--no-progress" in cmd for cmd in started)
     no_touch = [cmd for cmd in started if cmd[cmd.index("--touch") + 1] == "off"]
     assert all(json.loads(cmd[cmd.index("--train-kwargs") + 1]) == training.ARM_TUNING[False] for cmd in no_touch)
-    assert (seen["trials"], seen["bound_fit"], seen["jobs"], seen["out"]) == (7, 30, 1, str(out))
+    assert (seen["trials"], seen["decoder_fit"], seen["jobs"], seen["out"]) == (7, 30, 1, str(out))
     assert seen["train_time"] >= 0
     # every command reproduce gives a training process is one the train parser accepts
     for cmd in started:

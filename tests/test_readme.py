@@ -33,3 +33,20 @@ def test_results_in_the_readme_are_the_shipped_results_md():
     shipped = (Path(__file__).parents[1] / "assets" / "checkpoints" / "results.md").read_text().strip()
     quoted = README.split("<!-- results -->", 1)[1].split("<!-- /results -->", 1)[0].strip()
     assert quoted == shipped
+
+
+def test_the_test_table_sentence_is_the_shipped_results():
+    """The README's sentence about the test table quotes results.json's test rows and paired test."""
+    import json
+
+    results = json.loads((Path(__file__).parents[1] / "assets" / "checkpoints" / "results.json").read_text())
+    test = results["test"]
+
+    def rates(arm):
+        return "/".join(f"{100 * row['mean']:.1f}".removesuffix(".0") for row in test["arms"][arm].values())
+
+    expected = (f"touch {rates('touch')} %,\n  no touch {rates('no_touch')} %; touch alone succeeded in "
+                f"{test['paired']['a_only']} paired episodes, no touch alone in {test['paired']['b_only']}\n  "
+                f"(McNemar p = {test['paired']['p_exact']:.2g}), a difference of "
+                f"{100 * test['paired']['difference'][0]:+.1f} to {100 * test['paired']['difference'][1]:+.1f} points")
+    assert expected in README, expected

@@ -118,7 +118,8 @@ def test_validation_gives_every_object_its_own_pose_errors(monkeypatch):
     """A seed fixes the pose error whatever the object: staggered seeds make 4 x n validation episodes hold
     4 x n different errors, so one lucky set of easy draws cannot make every object look easy at once."""
     from tactile_tutorial.evaluation import success_rates
-    from tactile_tutorial.training import VALIDATION_SEED, VALIDATION_STAGGER, validate
+    from tactile_tutorial.seeds import VALIDATION as VALIDATION_SEED, VALIDATION_STAGGER
+    from tactile_tutorial.training import validate
 
     def zero_policy(obs, env):
         return np.zeros(10, np.float32)

@@ -1,4 +1,5 @@
-"""Checker for notebook 06's exercise (reward design): the paper's contact term T from the pad forces.
+"""Checker for notebook 06's exercise (reward design): the paper's contact term (its T, N_c in the
+notebooks) from the pad forces.
 
 The reference calls the library's own ``reward.fingertips_in_contact``; the analysis the notebook does around
 it (raw terms, re-weighting, where the policy may act) lives in ``tactile_tutorial.reward``,
@@ -17,8 +18,8 @@ CONTACT_THRESHOLD = RewardConfig().contact_threshold
 
 # --------------------------------------------------------------------------------------------- exercise
 def contact_term_reference(pad_forces, beta: float = 1.0) -> float:
-    """The paper's contact term beta * T: T counts the fingertips whose pad's *total* normal force exceeds
-    the reward's ``contact_threshold`` (strictly). ``pad_forces``: (pads, rows, cols) taxel forces in newtons."""
+    """The paper's contact term beta * N_c (the paper's T): N_c counts the fingertips whose pad's *total* normal
+    force exceeds the reward's ``contact_threshold`` (strictly). ``pad_forces``: (pads, rows, cols) taxel forces in newtons."""
     return float(beta * fingertips_in_contact(np.asarray(pad_forces, dtype=float), CONTACT_THRESHOLD))
 
 
@@ -33,9 +34,9 @@ def _cases():
     two = np.zeros((3, 3, 3))
     two[0, 1, 1], two[2, 0, 2] = 1.0, 0.3   # two pads pressed, one of them hard
     one_pad_many = np.zeros((3, 3, 3))
-    one_pad_many[1] = 0.5                   # one pad fully lit: T = 1, not 9
+    one_pad_many[1] = 0.5                   # one pad fully lit: N_c = 1, not 9
     split = np.zeros((3, 3, 3))
-    split[:, 0, 0] = 0.6 * t                # every pad below, all three together above: T = 0
+    split[:, 0, 0] = 0.6 * t                # every pad below, all three together above: N_c = 0
     rng = np.random.default_rng(6)
     return {
         "no contact": (none, 1.0),
@@ -49,7 +50,7 @@ def _cases():
 
 
 def check_contact_term(fn, episode_forces=None, episode_contact=None, beta: float = 1.0) -> bool:
-    """Check ``fn(pad_forces, beta) -> beta * T`` on edge cases and, when given, on an episode's logged pad
+    """Check ``fn(pad_forces, beta) -> beta * N_c`` on edge cases and, when given, on an episode's logged pad
     forces (``episode_forces``: (steps, 3, rows, cols)) against the env's logged contact term."""
     cases = dict(_cases())
     if episode_forces is not None:
@@ -58,7 +59,7 @@ def check_contact_term(fn, episode_forces=None, episode_contact=None, beta: floa
 
     hints = (("taxels are each below", " (threshold each pad's total force, not single taxels)"),
              ("exactly at", " (in contact means strictly above the threshold)"),
-             ("every taxel lit", " (T counts fingertips, not taxels)"),
+             ("every taxel lit", " (N_c counts fingertips, not taxels)"),
              ("their sum above", " (sum over each pad's taxels, not over all pads)"))
 
     def judge(name, args, got):
