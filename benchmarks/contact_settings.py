@@ -26,6 +26,7 @@ import numpy as np
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
 from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
 from tactile_tutorial.contacts import affinity_allows, contact_forces
+from tactile_tutorial.hand import geom_class
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.rollout import rollout
@@ -37,20 +38,12 @@ CONES = {"pyramidal, 1": ("pyramidal", 1.0), "elliptic, 10": ("elliptic", 10.0),
 POLICIES = {"oracle": oracle_policy, "trust": planned_pose_policy}
 
 
-def contact_class(model, geom):
-    name = model.geom(geom).name
-    if "_taxel_" in name:
-        return "taxel"
-    if name == "palm" or name.endswith("_link"):
-        return "link"
-    return {"object_geom": "object", "table": "table"}.get(name, "inert")
-
 
 def set_bits(model, scheme):
     """Rewrite a compiled model's masks, and each body's OR of its geoms' masks (MuJoCo's broadphase reads it)."""
     for g in range(model.ngeom):
-        if contact_class(model, g) in scheme:
-            model.geom_contype[g], model.geom_conaffinity[g] = scheme[contact_class(model, g)]
+        if geom_class(model, g) in scheme:
+            model.geom_contype[g], model.geom_conaffinity[g] = scheme[geom_class(model, g)]
     for body in range(model.nbody):
         mine = model.geom_bodyid == body
         model.body_contype[body] = np.bitwise_or.reduce(model.geom_contype[mine], initial=0)
@@ -68,7 +61,7 @@ def candidate_pairs(model):
             continue
         if affinity_allows(int(model.geom_contype[g1]), int(model.geom_conaffinity[g1]), int(model.geom_contype[g2]),
                            int(model.geom_conaffinity[g2])):
-            key = "-".join(sorted((contact_class(model, g1), contact_class(model, g2))))
+            key = "-".join(sorted((geom_class(model, g1), geom_class(model, g2))))
             counts[key] = counts.get(key, 0) + 1
     return counts
 
@@ -87,7 +80,7 @@ def timed(env, policy, seed, options):
 def census_policy(policy, seen):
     def counted(obs, env):
         m, d = env.model, env.data
-        pairs = {"-".join(sorted((contact_class(m, c.geom1), contact_class(m, c.geom2)))) for c in d.contact[:d.ncon]}
+        pairs = {"-".join(sorted((geom_class(m, c.geom1), geom_class(m, c.geom2)))) for c in d.contact[:d.ncon]}
         for p in pairs:
             seen[p] = seen.get(p, 0) + 1
         seen["contacts"] = seen.get("contacts", 0) + d.ncon
@@ -139,7 +132,7 @@ def taxel_share(env):
     by = {"taxel": 0.0, "link": 0.0}
     for cf in contact_forces(env.model, env.data):
         if "object_geom" in (cf.geom1, cf.geom2):
-            kind = contact_class(env.model, env.model.geom(cf.geom2 if cf.geom1 == "object_geom" else cf.geom1).id)
+            kind = geom_class(env.model, env.model.geom(cf.geom2 if cf.geom1 == "object_geom" else cf.geom1).id)
             by[kind] = by.get(kind, 0.0) + cf.normal
     return by["taxel"] / max(by["taxel"] + by["link"], 1e-9)
 

@@ -33,6 +33,23 @@ RESET_OPTIONS = ("object", "pose_error")
 """the keys ``reset(options=...)`` reads: the object by name, and a forced pose error (x, y, z, yaw)."""
 
 
+CONTROL_PERIOD = 0.04
+"""seconds per control step: the phase lengths, the action scales and the gains are tuned for it."""
+
+
+def control_substeps(timestep: float, frame_skip: int | None = None) -> int:
+    """Physics steps per control step: ``frame_skip`` if given, else ``CONTROL_PERIOD / timestep``, which must
+    then be a whole number (2 ms: 20, 4 ms: 10, 5 ms: 8)."""
+    if frame_skip is not None:
+        return int(frame_skip)
+    substeps = round(CONTROL_PERIOD / timestep)
+    if substeps < 1 or abs(substeps * timestep - CONTROL_PERIOD) > 1e-9:
+        raise ValueError(f"HandConfig.timestep={timestep:g} is invalid with frame_skip=None: allowed: a timestep that "
+                         f"divides the {CONTROL_PERIOD:g} s control step (0.002, 0.004, 0.005, ...), or an explicit "
+                         "frame_skip")
+    return substeps
+
+
 class TactileGraspEnv(gym.Env):
     """Grasp and lift an object with a tactile hand, from a wrong estimate of its pose.
 
@@ -121,7 +138,8 @@ class TactileGraspEnv(gym.Env):
     ``yaw_noise``, ``noise_scale``, ``estimate_jitter``, ``tactile_stride``, ``probe_steps``,
     ``release_steps``, ``recenter_steps``, ``grasp_steps``, ``lift_steps``, ``hand_phases`` and
     ``finger_phases`` (where the hand and finger actions act), ``probe_gain``, ``reward`` (a ``RewardConfig``
-    or a dict of term scales), ``frame_skip``, ``max_hand_step``, ``max_yaw_step``, ``max_finger_step``,
+    or a dict of term scales), ``frame_skip`` (physics steps per control step; None: the 40 ms control step
+    ``CONTROL_PERIOD`` over the hand's ``timestep``, 20 at the default 2 ms), ``max_hand_step``, ``max_yaw_step``, ``max_finger_step``,
     ``lift_height``, ``success_height``, ``workspace``, ``grasp_height_offset``, ``table_clearance`` (m, or
     None), ``hold_joints`` (keep the probe's finger angles in the observation; False is the ablation),
     ``render_mode`` ("rgb_array"), ``hand`` (a ``HandConfig`` or a dict of its fields), ``tactile_noise``
@@ -138,7 +156,7 @@ class TactileGraspEnv(gym.Env):
                  noise_scale: float = 1.0, estimate_jitter: float = 0.0, tactile_stride: int = 1,
                  probe_steps: int = 11, release_steps: int = 2, recenter_steps: int = 5, grasp_steps: int = 8,
                  lift_steps: int = 10, hand_phases=("recenter", "grasp"), finger_phases=("grasp", "lift"),
-                 probe_gain: float = 0.06, reward=None, frame_skip: int = 20, max_hand_step: float = 0.008,
+                 probe_gain: float = 0.06, reward=None, frame_skip: int | None = None, max_hand_step: float = 0.008,
                  max_yaw_step: float = 0.03, max_finger_step: float = 0.03, lift_height: float = 0.08,
                  success_height: float = 0.05, workspace: float = 0.03, grasp_height_offset: float = -0.006,
                  table_clearance: float | None = 0.005, hold_joints: bool = True, render_mode: str | None = None,
@@ -148,7 +166,8 @@ class TactileGraspEnv(gym.Env):
             check_flag(name, flag)
         check_number("tactile_stride", tactile_stride, low=1, integer=True)
         check_number("probe_gain", probe_gain, low=0, low_open=True, high=1)
-        check_number("frame_skip", frame_skip, low=1, integer=True)
+        if frame_skip is not None:
+            check_number("frame_skip", frame_skip, low=1, integer=True)
         for name, value in (("max_hand_step", max_hand_step), ("max_yaw_step", max_yaw_step),
                             ("max_finger_step", max_finger_step), ("success_height", success_height)):
             check_number(name, value, low=0, low_open=True)
@@ -169,7 +188,7 @@ class TactileGraspEnv(gym.Env):
         self._sensing = None  # this episode's TactileNoiseEpisode, when tactile_noise is active
         self.tactile_features = TactileFeatures(stride=tactile_stride)
         self.tactile_features.size(self.hand_config.sensor.shape)  # raises if the stride does not fit the pad
-        self.probe_gain, self.frame_skip = probe_gain, int(frame_skip)
+        self.probe_gain, self.frame_skip = probe_gain, control_substeps(self.hand_config.timestep, frame_skip)
         n_fingers = len(self.hand_config.fingers)
         self._action_scale = np.array([max_hand_step] * 3 + [max_yaw_step] + [max_finger_step] * 2 * n_fingers)
         self.lift_height, self.success_height, self.workspace = lift_height, success_height, workspace

@@ -115,6 +115,11 @@ class HandConfig:
     impratio: float = 1.0
     """MuJoCo's ``opt.impratio``, friction-to-normal impedance ratio (> 0): 1 is MuJoCo's default and the shipped
     runs'; larger values make friction stiffer (less creep, notebook 03)."""
+    timestep: float = 0.002
+    """the physics step (s, ``opt.timestep``). The env's control step stays 40 ms: its ``frame_skip`` follows
+    (20 substeps at 2 ms, the shipped runs'; 8 at 5 ms). Up to 5 ms the taxel spring stays stable (h omega 1.41
+    < 2, notebook 01), the oracle grasps every object and the grasp runs 1.9x faster; 6.67 ms broke the capsule
+    (``benchmarks/train_speed.py``, ``docs/notes.md``)."""
 
     def __post_init__(self):
         object.__setattr__(self, "sensor", sensor_from_dict(self.sensor))
@@ -141,6 +146,7 @@ class HandConfig:
             raise ValueError(f"HandConfig.joint_range={self.joint_range!r} is invalid: allowed: (low, high) in rad, "
                              "low < high")
         check_choice("HandConfig.cone", self.cone, list(CONES))
+        check_number("HandConfig.timestep", self.timestep, low=0, low_open=True, high=0.02)
         check_number("HandConfig.impratio", self.impratio, low=0, low_open=True)
 
     @property
@@ -251,10 +257,23 @@ def add_hand(spec: mujoco.MjSpec, cfg: HandConfig = HandConfig(), pos=(0.0, 0.0,
     return stage
 
 
-def hand_scene(cfg: HandConfig = HandConfig(), timestep: float = 0.002) -> mujoco.MjSpec:
-    """A table (top at z = 0), light, cameras and the hand above the table's centre. Add an object next."""
+def geom_class(model: mujoco.MjModel, geom: int) -> str:
+    """The contact class of geom ``geom`` of a hand scene: "taxel", "link" (the palm and the finger links),
+    "object", "table", or "inert" (geoms that collide with nothing). For counting contacts and candidate pairs
+    by class (notebook 05, ``benchmarks/``)."""
+    name = model.geom(geom).name
+    if "_taxel_" in name:
+        return "taxel"
+    if name == "palm" or name.endswith("_link"):
+        return "link"
+    return {"object_geom": "object", "table": "table"}.get(name, "inert")
+
+
+def hand_scene(cfg: HandConfig = HandConfig()) -> mujoco.MjSpec:
+    """A table (top at z = 0), light, cameras and the hand above the table's centre, stepped at
+    ``cfg.timestep``. Add an object next."""
     check_instance("hand_scene: cfg", cfg, HandConfig, "a HandConfig (HandConfig.from_dict for a dict)")
-    spec = configure_for_taxels(mujoco.MjSpec(), timestep=timestep)
+    spec = configure_for_taxels(mujoco.MjSpec(), timestep=cfg.timestep)
     spec.modelname = "tactile_hand"
     spec.option.cone, spec.option.impratio = CONES[cfg.cone], cfg.impratio
     world = spec.worldbody

@@ -122,8 +122,19 @@ class GraspPhysics:
         self.data.ctrl[self._act_wrist] = wrist_pose
         self.data.ctrl[self._act_finger] = finger_angles
 
+    _NO_SENSORS = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+
     def step(self, n: int) -> None:
-        mujoco.mj_step(self.model, self.data, nstep=n)
+        """``n`` substeps. The sensors are computed in the last one only: nothing reads them in between (the
+        same readings, bit for bit; ``benchmarks/train_speed.py``)."""
+        if n > 1:
+            flags = self.model.opt.disableflags
+            self.model.opt.disableflags = flags | self._NO_SENSORS
+            try:
+                mujoco.mj_step(self.model, self.data, nstep=n - 1)
+            finally:
+                self.model.opt.disableflags = flags
+        mujoco.mj_step(self.model, self.data)
 
     _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 

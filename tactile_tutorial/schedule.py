@@ -54,26 +54,32 @@ class PhaseSchedule:
             if isinstance(phases, str) or not isinstance(phases, (tuple, list)) or not set(phases) <= set(PHASES):
                 raise ValueError(f"{name}={phases!r} is invalid: allowed: a tuple of phases from {list(PHASES)}")
             object.__setattr__(self, name, tuple(phases))
+        # computed once: the env asks for phases and starts ~50 times a control step (profiled: a quarter of its
+        # Python time went to rebuilding these)
+        lengths = {name: int(getattr(self, name)) for name in PHASES}
+        starts = dict(zip(PHASES, np.cumsum([0, *lengths.values()])[:-1].tolist()))
+        object.__setattr__(self, "_lengths", lengths)
+        object.__setattr__(self, "_starts", starts)
+        object.__setattr__(self, "_phase_of", tuple(p for p in PHASES for _ in range(lengths[p])))
 
     @property
     def lengths(self) -> dict[str, int]:
         """``{phase: steps}`` in order."""
-        return {name: int(getattr(self, name)) for name in PHASES}
+        return dict(self._lengths)
 
     @property
     def total(self) -> int:
         """Control steps in an episode (its ``max_episode_steps``)."""
-        return sum(self.lengths.values())
+        return len(self._phase_of)
 
     def start(self, phase: str) -> int:
         """The first step of ``phase`` (the number of steps before it)."""
         self._check(phase)
-        lengths = self.lengths
-        return sum(lengths[p] for p in PHASES[:PHASES.index(phase)])
+        return self._starts[phase]
 
     def end(self, phase: str) -> int:
         """One past the last step of ``phase``."""
-        return self.start(phase) + self.lengths[phase]
+        return self.start(phase) + self._lengths[phase]
 
     def steps(self, phase: str) -> range:
         return range(self.start(phase), self.end(phase))
@@ -82,19 +88,15 @@ class PhaseSchedule:
         """The phase step ``step`` belongs to (a step at or past the end belongs to the last phase)."""
         if not isinstance(step, (int, np.integer)) or isinstance(step, bool) or step < 0:
             raise ValueError(f"step={step!r} is invalid: allowed: an integer >= 0 (a control step of the episode)")
-        step = min(int(step), self.total - 1)
-        for phase in PHASES:
-            if step < self.end(phase):
-                return phase
-        raise AssertionError("unreachable: lift has at least one step")
+        return self._phase_of[min(int(step), self.total - 1)]
 
     def progress(self, step: int) -> float:
         """How far step ``step`` is into its phase, from 0 at its first step."""
         if not isinstance(step, (int, np.integer)) or isinstance(step, bool) or step < 0:
             raise ValueError(f"step={step!r} is invalid: allowed: an integer >= 0 (a control step of the episode)")
         step = min(int(step), self.total - 1)
-        phase = self.phase_at(step)
-        return (step - self.start(phase)) / max(self.lengths[phase], 1)
+        phase = self._phase_of[step]
+        return (step - self._starts[phase]) / max(self._lengths[phase], 1)
 
     def acts(self, actor: str, phase: str) -> bool:
         """Whether the policy's ``actor`` ("hand" or "fingers") actions take effect in ``phase``."""
