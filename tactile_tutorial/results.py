@@ -145,12 +145,14 @@ def arm_summary(cards: list[dict], split: str) -> dict:
     return per_object
 
 
+def pooled_counts(arms: dict) -> tuple[int, int, int, int]:
+    """Successes and trials of each arm pooled over objects and runs: ``(k_touch, n_touch, k_no, n_no)``."""
+    return tuple(sum(v[key] for v in arms[arm].values()) for arm in ("touch", "no_touch") for key in ("k", "n"))
+
+
 def pooled_comparisons(arms: dict, cards: list[dict], split: str) -> tuple[dict, dict | None]:
     """The unpaired pooled comparison (``compare_arms``) and the paired one (``paired_comparison``)."""
-    t, nt = arms["touch"], arms["no_touch"]
-    pooled = compare_arms(sum(v["k"] for v in t.values()), sum(v["n"] for v in t.values()),
-                          sum(v["k"] for v in nt.values()), sum(v["n"] for v in nt.values()))
-    return pooled, paired_comparison(cards, split)
+    return compare_arms(*pooled_counts(arms)), paired_comparison(cards, split)
 
 
 def paired_sentence(pr: dict) -> str:
@@ -185,9 +187,7 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
         test["touch_vs_no_touch"], test["paired"] = pooled_comparisons(test["arms"], cards, "test")
         results["test"] = test
     runs.atomic_write_text(out / runs.RESULTS_JSON, json.dumps(results, indent=1))
-    t, nt = results["arms"]["touch"], results["arms"]["no_touch"]
-    k_t, n_t = sum(v["k"] for v in t.values()), sum(v["n"] for v in t.values())
-    k_n, n_n = sum(v["k"] for v in nt.values()), sum(v["n"] for v in nt.values())
+    k_t, n_t, k_n, n_n = pooled_counts(results["arms"])
     header = "| | " + " | ".join(OBJECT_NAMES) + " |"
     lines = [f"Success over {results['trials_per_object']} seeded trials per object (seeds 0..."
              f"{results['trials_per_object'] - 1}, the paper-style table: design variants were compared on these "
@@ -243,11 +243,9 @@ def markdown_test_table(test: dict) -> list[str]:
             for n in OBJECT_NAMES) + " |")
     for label, row in test["baselines"].items():
         lines.append(f"| {label} | " + " | ".join(f"{row[n]:.1%}" for n in OBJECT_NAMES) + " |")
-    t, nt = test["arms"]["touch"], test["arms"]["no_touch"]
-    c = test["touch_vs_no_touch"]
-    lines.append(f"\nPooled on the test seeds (from {first}): touch {sum(v['k'] for v in t.values())}/"
-                 f"{sum(v['n'] for v in t.values())}, no touch {sum(v['k'] for v in nt.values())}/"
-                 f"{sum(v['n'] for v in nt.values())}; one-sided Fisher p = {c['p_fisher']:.2g} (unpaired).")
+    k_t, n_t, k_n, n_n = pooled_counts(test["arms"])
+    lines.append(f"\nPooled on the test seeds (from {first}): touch {k_t}/{n_t}, no touch {k_n}/{n_n}; one-sided "
+                 f"Fisher p = {test['touch_vs_no_touch']['p_fisher']:.2g} (unpaired).")
     if test["paired"]:
         lines.append(paired_sentence(test["paired"]))
     return lines
