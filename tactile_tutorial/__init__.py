@@ -8,7 +8,9 @@ Modules, in the order the notebooks meet them (``README.md`` lists them all, by 
 - ``pads``: taxel pads built with ``mujoco.MjSpec``; ``tactile``: sensor readings as tactile images.
 - ``constraints``, ``contacts``: the paper's soft-constraint equation; contact affinity, forces, friction.
 - ``rendering``, ``plots``: headless frames and taxels coloured by force; the notebooks' figures.
-- ``sensors``: fingertip sensor designs, registered by name, and the features a policy reads.
+- ``sensors``: fingertip sensor designs, registered by name, and the features a policy reads; ``fidelity``: the
+  standard indenter rig every design is scored on; ``sensor_comparison``: the designs' fidelity, cost and worth
+  (notebook 09).
 - ``objects``, ``hand``: the paper's test objects; the tactile hand (fingers and sensor from ``HandConfig``).
 - The grasp task's parts: ``physics`` (named getters), ``schedule`` (phases), ``noise`` (pose noise, and the
   tactile sensing conditions ``TactileNoise``), ``observation`` (named slices), ``reward`` (raw terms x
@@ -18,8 +20,9 @@ Modules, in the order the notebooks meet them (``README.md`` lists them all, by 
 - ``runs``: the run folder; ``seeds``: every seed range; ``statistics``; ``evaluation``: seeded evaluation,
   loading a trained policy; ``information``: the decoder baseline; ``learning_curves``: the paper's training
   phases and criterion.
-- ``training``: PPO (stable-baselines3); ``results``: model cards and the tables; ``cli``:
-  ``python -m tactile_tutorial train | evaluate | reproduce | results``; ``extras``: optional dependencies.
+- ``training``: PPO (stable-baselines3); ``results``: model cards and the tables; ``parallel``: seeded jobs in
+  worker processes; ``sweeps``: grids of runs, locally or on Ray; ``cli``:
+  ``python -m tactile_tutorial train | evaluate | reproduce | results | sweep``; ``extras``: optional dependencies.
 - ``exercises``: checkers for the notebooks' exercises, one module per notebook.
 """
 from tactile_tutorial import _gl  # noqa: F401  (must come before anything imports mujoco)

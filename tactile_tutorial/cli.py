@@ -32,7 +32,9 @@ import typing
 from pathlib import Path
 
 from tactile_tutorial import runs, seeds, training
-from tactile_tutorial.extras import MissingExtra, require
+from tactile_tutorial.extras import MissingExtra
+from tactile_tutorial.information import MIN_FIT
+from tactile_tutorial.parallel import map_tasks, one_thread
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.results import (BASELINES, SET_BY_FLAGS, TEST_BASELINES, baseline_row, evaluate_run,
                                       write_results)
@@ -344,9 +346,7 @@ def cmd_convert(args) -> None:
         print(f"converted {run}: {training.convert_run(run)}")
 
 
-def _one_thread() -> None:
-    """Policy inference is tiny: more torch threads only contend with the other core."""
-    require("torch", purpose="evaluating PPO").set_num_threads(1)
+
 
 
 def cmd_evaluate(args) -> None:
@@ -376,11 +376,14 @@ def cmd_evaluate(args) -> None:
     card = json.loads(card_path.read_text()) if card_path.exists() else {}
     expected = card.get("sha256") if run_dir / card.get("checkpoint", "") == checkpoint else None
     model = load_policy(checkpoint, env, expected_digest=expected)
-    _one_thread()
+    one_thread()
     table = success_table({"run": evaluate(model, env, OBJECT_NAMES, n_trials=args.trials)})["run"]
     print(f"{checkpoint} ({'digest checked against ' + str(card_path) if expected else 'no model card: digest not checked'})")
     for name, row in table.items():
         print(f"{name:10s} {row['rate']:6.1%}  [{row['low']:.1%}, {row['high']:.1%}]  n={row['n']}")
+
+
+REPRODUCE_TEST_TRIALS = 500  # test-seed trials per object that reproduce scores its new runs on
 
 
 def cmd_reproduce(args) -> None:
@@ -393,6 +396,8 @@ def cmd_reproduce(args) -> None:
             TrainConfig(touch=touch, seed=args.seeds[0], total_steps=args.steps, **ARM_TUNING[touch])
         except ValueError as exc:
             _fail(f"--steps: {exc}")
+    if args.test_trials is None:
+        args.test_trials = REPRODUCE_TEST_TRIALS  # a new set of runs: its one evaluation on the test seeds
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     jobs = [(touch, seed) for seed in args.seeds for touch in (True, False)]
@@ -438,7 +443,9 @@ def cmd_results(args) -> None:
     out = Path(args.out)
     if getattr(args, "tabulate", False):
         return tabulate(out)
-    _one_thread()
+    if args.test_trials is None:
+        args.test_trials = 0  # keep each model card's test evaluation of the same checkpoint
+    one_thread()
     found = sorted(p for p in out.glob("*_seed*") if (p / runs.STATE).exists())
     if not found:
         _fail(f"no trained runs (folders *_seed* with a {runs.STATE}) in {out}")
@@ -448,26 +455,42 @@ def cmd_results(args) -> None:
     tasks += [(baseline_row, (label, args.trials, seeds.EVALUATION, args.decoder_fit)) for label in BASELINES]
     if args.test_trials:
         tasks += [(baseline_row, (label, args.test_trials, seeds.TEST, args.decoder_fit)) for label in TEST_BASELINES]
-    done = _run_tasks(tasks, args.jobs)
+    done = map_tasks(tasks, args.jobs)
     cards = done[:len(found)]
     baselines = dict(zip(BASELINES, done[len(found):len(found) + len(BASELINES)]))
-    test_baselines = dict(zip(TEST_BASELINES, done[len(found) + len(BASELINES):])) if args.test_trials else None
+    if args.test_trials:
+        test_baselines = dict(zip(TEST_BASELINES, done[len(found) + len(BASELINES):]))
+    else:  # the cards keep their test evaluations: keep the baselines scored on the same test seeds with them
+        test_baselines = _previous_test_baselines(out, cards)
     eval_time = time.time() - started
     write_results(out, cards, baselines, train_time=getattr(args, "train_time", None),
                   eval_time=eval_time, total_time=time.time() - started, test_baselines=test_baselines)
 
 
-def _run_tasks(tasks: list, jobs: int) -> list:
-    """``[f(*args) for f, args in tasks]``, in ``jobs`` processes (one per core) when ``jobs`` > 1."""
-    if jobs == 1:
-        return [f(*a) for f, a in tasks]
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+def _previous_test_baselines(out: Path, cards: list[dict]) -> dict | None:
+    """The last ``results`` run's test-seed baselines, if they were scored on the seeds the cards' kept test
+    evaluations use (else ``None``: the test table is then written without baseline rows)."""
+    path = out / runs.RESULTS_JSON
+    previous = json.loads(path.read_text()).get("test", {}) if path.exists() else {}
+    same = [(c["test"]["seeds"], c["test"]["trials_per_object"]) for c in cards if "test" in c]
+    if previous.get("baselines") and same and set(same) == {(previous["seeds"], previous["trials_per_object"])}:
+        return previous["baselines"]
+    return None
 
-    with ProcessPoolExecutor(min(jobs, len(tasks)), mp_context=multiprocessing.get_context("spawn"),
-                             initializer=_one_thread) as pool:
-        futures = [pool.submit(f, *a) for f, a in tasks]
-        return [f.result() for f in futures]
+
+def cmd_sweep(args) -> None:
+    from tactile_tutorial import sweeps
+
+    sweep = sweeps.load(args.file)
+    out = Path(args.out) if args.out else Path("assets") / "sweeps" / Path(args.file).stem
+    if args.evaluate:
+        sweeps.evaluate(sweep, out, jobs=args.jobs)
+        return
+    todo = [s.name for s in sweep.runs if not sweeps.finished(s, out)]
+    print(f"sweep {sweep.name}: {len(sweep.runs)} runs, {len(sweep.runs) - len(todo)} finished in {out}, "
+          f"{len(todo)} to train ({args.backend})", flush=True)
+    sweeps.run(sweep, out, backend=args.backend, jobs=args.jobs, address=args.address,
+               return_folders=args.return_folders, log=lambda line: print(line, flush=True))
 
 
 def tabulate(out: Path) -> None:
@@ -486,11 +509,12 @@ def _results_options() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(add_help=False)
     p.add_argument("--trials", type=_int_at_least(1, len(seeds.RANGES["EVALUATION"])), default=100,
                    help="evaluation trials per object, on seeds 0..trials-1 (default: 100)")
-    p.add_argument("--decoder-fit", type=_int_at_least(5, len(seeds.RANGES["DECODER_FIT"])), default=600,
+    p.add_argument("--decoder-fit", type=_int_at_least(MIN_FIT, len(seeds.RANGES["DECODER_FIT"])), default=600,
                    help="episodes to fit each arm's decoder baseline on (default: 600)")
-    p.add_argument("--test-trials", type=_int_at_least(0), default=500,
-                   help=f"trials per object on the test seeds (from {seeds.TEST}, never tuned on); 0 skips the "
-                        "test table (default: 500)")
+    p.add_argument("--test-trials", type=_int_at_least(0, 1_000_000), default=None,
+                   help=f"trials per object on the test seeds (from {seeds.TEST}, never tuned on: score them once "
+                        "per set of runs); 0 keeps each model card's test evaluation of the same checkpoint "
+                        f"(default: 0 for results, {REPRODUCE_TEST_TRIALS} for reproduce, which trains a new set)")
     p.add_argument("--jobs", type=_int_at_least(1), default=2,
                    help="processes at once, one per core: training runs (reproduce), then evaluations (default: 2)")
     p.add_argument("--out", default="assets/checkpoints",
@@ -555,6 +579,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tabulate", action="store_true", help="evaluate nothing: rewrite the table from the model "
                    "cards (checked against their checkpoints) and the last run's baselines and times")
     p.set_defaults(func=cmd_results)
+    p = sub.add_parser("sweep", help="train a grid of runs (locally or on a Ray cluster); --evaluate scores them",
+                       description="Train every run of a sweep file (sweeps/*.toml: arms x seeds x env options) that "
+                       "is not finished in --out (a killed sweep resumes), then, with --evaluate, score what has "
+                       "finished at every evaluation level and write results.json and results.md.")
+    p.add_argument("file", help="the sweep file (TOML), e.g. sweeps/noise.toml")
+    p.add_argument("--out", default=None, help="the sweep's folder (default: assets/sweeps/<file's name>)")
+    p.add_argument("--backend", choices=["local", "ray"], default="local",
+                   help="local: a process pool on this machine (default); ray: Ray tasks, one CPU each")
+    p.add_argument("--address", default=None, help="with --backend ray: a cluster's HOST:PORT or 'auto' "
+                   "(default: start a local Ray instance)")
+    p.add_argument("--return-folders", action="store_true", help="with --backend ray: send each run folder back "
+                   "to this machine (for a cluster without a shared file system)")
+    p.add_argument("--jobs", type=_int_at_least(1), default=2, help="local processes at once, one per core (default: 2)")
+    p.add_argument("--evaluate", action="store_true", help="train nothing: score every finished run and write the "
+                   "tables")
+    p.set_defaults(func=cmd_sweep)
     parser.commands = sub.choices  # {command: its parser}, for command_parsers
     return parser
 

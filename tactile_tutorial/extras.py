@@ -35,6 +35,7 @@ EXTRAS: dict[str, str] = {
     "nbmake": "dev",
     "nbformat": "dev",
     "nbclient": "dev",
+    "ray": "cluster",
 }
 
 PINNED_COMMAND = "pip install -r environment.txt"
@@ -44,6 +45,7 @@ PURPOSES: dict[str, str] = {
     "train": "training and evaluating PPO policies",
     "notebooks": "running the notebooks",
     "dev": "running the tests",
+    "cluster": "running sweeps on a Ray cluster (sweep --backend ray)",
 }
 
 

@@ -411,7 +411,8 @@ class TactileGraspEnv(gym.Env):
         from tactile_tutorial.rendering import color_taxels, make_renderer
 
         for reader in self.physics.readers:
-            color_taxels(self.model, self.data, reader.taxels, full_scale=3.0)
+            if reader.taxels is not None:          # a design with taxel geoms to colour
+                color_taxels(self.model, self.data, reader.taxels, full_scale=3.0)
         if self._renderer is None or self._renderer_model is not self.model:
             self.close()
             self._renderer, self._renderer_model = make_renderer(self.model, 360, 480), self.model

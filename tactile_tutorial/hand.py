@@ -118,8 +118,10 @@ class HandConfig:
     timestep: float = 0.002
     """the physics step (s, ``opt.timestep``). The env's control step stays 40 ms: its ``frame_skip`` follows
     (20 substeps at 2 ms, the shipped runs'; 8 at 5 ms). Up to 5 ms the taxel spring stays stable (h omega 1.41
-    < 2, notebook 01), the oracle grasps every object and the grasp runs 1.9x faster; 6.67 ms broke the capsule
-    (``benchmarks/train_speed.py``, ``docs/notes.md``)."""
+    < 2, notebook 01) and the oracle grasps every object, and the grasp runs 1.9x faster; 6.67 ms broke the
+    capsule (``benchmarks/train_speed.py``). But the task changes: six runs retrained at 5 ms by ``reproduce``
+    validated lower and lost 1.4 points of touch success on seeds 0-99 (the sphere 93 %, the cuboid 96 %), so
+    the default stays 2 ms (``docs/notes.md``, issue 12)."""
 
     def __post_init__(self):
         object.__setattr__(self, "sensor", sensor_from_dict(self.sensor))

@@ -99,7 +99,7 @@ class TactileNoise:
     force_sigma: float = 0.0
     """standard deviation of fresh Gaussian noise on each taxel's force at every step, as a fraction of
     ``TYPICAL_TAXEL_FORCE`` (0.5: 0.45 N); a noisy reading is clipped at 0 (a skin reads no pull), so an
-    untouched taxel reads a half-normal noise."""
+    untouched taxel reads a rectified normal noise (0 half the time)."""
     dead_fraction: float = 0.0
     """fraction of the taxels that read exactly 0 for the whole episode: ``round(dead_fraction * taxels)`` of
     them, drawn anew each episode, uniformly without replacement over all the hand's taxels."""

@@ -35,8 +35,11 @@ import numpy as np
 from tactile_tutorial.checks import (check_choice, check_flag, check_instance, check_mask, check_name, check_number,
                                      check_vector, shown)
 
-GEOM_TYPES = {"sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "box": mujoco.mjtGeom.mjGEOM_BOX}
+GEOM_TYPES = {"sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "box": mujoco.mjtGeom.mjGEOM_BOX,
+              "mesh": mujoco.mjtGeom.mjGEOM_MESH}
 MOUNTS = ("slide", "rigid")
+SURFACES = ("flat", "cylinder", "sphere")
+READOUTS = ("touch", "force")
 #: a taxel's site is this much larger than its geom, so the contact point (half-way into the
 #: penetration) always lies inside the site that the touch sensor integrates over.
 SITE_MARGIN = 1.25
@@ -76,9 +79,10 @@ class TaxelPadConfig:
     pitch: float = 0.004
     """centre-to-centre spacing of neighbouring taxels (m); must exceed the taxel's width."""
     geom: str = "sphere"
-    """taxel collision shape: "sphere" (one contact each, fast) or "box" (about four contacts, slow)."""
+    """taxel collision shape: "sphere" (one contact each, fast), "box" (about four contacts, slow) or "mesh" (the
+    paper's mesh-based taxel: a rounded-square cap, ``taxel_cap_vertices``, one contact each)."""
     size: float = 0.0015
-    """taxel radius (sphere) or half-width (box), in m."""
+    """taxel radius (sphere) or half-width (box, mesh cap), in m."""
     mass: float = 0.0005
     """taxel mass before the inertia scale alpha (kg)."""
     stiffness: float = 400.0
@@ -104,10 +108,21 @@ class TaxelPadConfig:
     """contact reference (timeconst, dampratio) or (-stiffness, -damping) of the taxel geoms."""
     solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
     """contact impedance (dmin, dmax, width, midpoint, power) of the taxel geoms."""
+    readout: str = "touch"
+    """what each taxel's sensor reports: "touch" (MuJoCo's touch sensor on its site: the summed magnitude of the
+    contact normal forces, along the *contact's* normal: the paper's) or "force" (a 3-axis force sensor on its
+    site: the force through the taxel's mount, along its own axis, plus two shear components, as a real
+    load cell reads; it includes the taxel's own weight and inertia)."""
     mount: str = "slide"
     """"slide": each taxel on its own spring joint; "rigid": the same sites and sensors on a rigid plate."""
     backing_thickness: float = 0.002
     """thickness of the backing plate the taxels sit on (m)."""
+    surface: str = "flat"
+    """the fingertip's shape under the taxels: "flat", "cylinder" (curved across the pad, about its local y axis:
+    a finger's rounded side) or "sphere" (curved both ways: a fingertip's dome). On a curved surface each taxel
+    stands on it with its slide axis along the local normal; the pitch is measured along the surface."""
+    surface_radius: float = 0.02
+    """radius of the curved surface (m; unused when flat); the pad must span less than a quarter turn."""
 
     def __post_init__(self):
         def fail(name, value, allowed):
@@ -117,6 +132,9 @@ class TaxelPadConfig:
             check_number(f"TaxelPadConfig.{name}", getattr(self, name), low=1, integer=True)
         check_choice("TaxelPadConfig.geom", self.geom, sorted(GEOM_TYPES))
         check_choice("TaxelPadConfig.mount", self.mount, list(MOUNTS))
+        check_choice("TaxelPadConfig.surface", self.surface, list(SURFACES))
+        check_choice("TaxelPadConfig.readout", self.readout, list(READOUTS))
+        check_number("TaxelPadConfig.surface_radius", self.surface_radius, low=0, low_open=True)
         for name in ("size", "mass", "alpha", "backing_thickness"):
             check_number(f"TaxelPadConfig.{name}", getattr(self, name), low=0, low_open=True)
         for name in ("stiffness", "damping", "armature"):
@@ -130,6 +148,11 @@ class TaxelPadConfig:
         lo, hi = check_vector("TaxelPadConfig.range", self.range, 2, allowed=travel)
         if not lo < 0 <= hi:
             fail("range", self.range, f"allowed: {travel}")
+        # a cylinder curves across the columns only; a sphere both ways
+        span = (self.cols if self.surface == "cylinder" else max(self.rows, self.cols)) * self.pitch
+        if self.surface != "flat" and span / self.surface_radius > np.pi / 2:
+            fail("surface_radius", self.surface_radius, f"allowed: > {2 * span / np.pi:g} m for a {self.rows}x{self.cols} "
+                 f"{self.surface} pad of pitch {self.pitch:g} m (it spans at most a quarter turn)")
         for name in ("contype", "conaffinity"):
             check_mask(f"TaxelPadConfig.{name}", getattr(self, name))
         check_vector("TaxelPadConfig.friction", self.friction, 3, low=0.0,
@@ -156,12 +179,61 @@ def touch_sensor_name(pad: str, row: int, col: int) -> str:
     return f"{taxel_name(pad, row, col)}_touch"
 
 
+def force_sensor_name(pad: str, row: int, col: int) -> str:
+    """The 3-axis force sensor of a taxel of a pad with ``readout="force"``."""
+    return f"{taxel_name(pad, row, col)}_force"
+
+
 def taxel_positions(config: TaxelPadConfig) -> np.ndarray:
     """(rows, cols, 2) local (x, y) of each taxel centre, the grid centred on the pad origin."""
     xs = (np.arange(config.cols) - (config.cols - 1) / 2) * config.pitch
     ys = (np.arange(config.rows) - (config.rows - 1) / 2) * config.pitch
     grid_x, grid_y = np.meshgrid(xs, ys)
     return np.stack([grid_x, grid_y], axis=-1)
+
+
+def taxel_frames(config: TaxelPadConfig) -> tuple[np.ndarray, np.ndarray]:
+    """``(positions, normals)``, each ``(rows, cols, 3)``: where each taxel's base sits in the pad's frame and its
+    outward normal (its slide axis). Flat: the grid of ``taxel_positions`` on z = 0, normals +z. Curved: the same
+    grid wrapped onto the surface (arc length = the flat coordinate), whose top is the pad's origin."""
+    xy = taxel_positions(config)
+    if config.surface == "flat":
+        normals = np.zeros(xy.shape[:2] + (3,))
+        normals[..., 2] = 1.0
+        return np.concatenate([xy, np.zeros(xy.shape[:2] + (1,))], axis=-1), normals
+    radius = config.surface_radius
+    a = xy[..., 0] / radius                                       # angle across the pad (about y)
+    b = xy[..., 1] / radius if config.surface == "sphere" else np.zeros_like(a)
+    normals = np.stack([np.sin(a) * np.cos(b), np.sin(b), np.cos(a) * np.cos(b)], axis=-1)
+    positions = radius * normals - np.array([0.0, 0.0, radius])
+    if config.surface == "cylinder":
+        positions[..., 1] = xy[..., 1]                            # straight along the cylinder's axis
+    return positions, normals
+
+
+def _quat_z_to(normal: np.ndarray) -> list[float]:
+    """The unit quaternion turning +z onto ``normal``."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis, cos = np.cross(z, normal), float(np.dot(z, normal))
+    if np.linalg.norm(axis) < 1e-12:
+        return [1.0, 0.0, 0.0, 0.0]
+    half = np.arccos(np.clip(cos, -1.0, 1.0)) / 2
+    return [float(np.cos(half)), *(np.sin(half) * axis / np.linalg.norm(axis))]
+
+
+def taxel_cap_vertices(size: float, n: int = 5) -> np.ndarray:
+    """The mesh taxel's vertices (its geom frame, m): a rounded-square cap ``2 size`` wide, its flat bottom at
+    z = -size and its dome from z = 0.4 size at the corners to z = +size on top, so it fills the same column as
+    the sphere taxel of radius ``size`` (tip at +size). ``n x n`` points span the dome; MuJoCo collides with
+    the convex hull of the vertices."""
+    check_number("taxel_cap_vertices: size", size, low=0, low_open=True)
+    check_number("taxel_cap_vertices: n", n, low=2, integer=True)
+    u = np.linspace(-size, size, n)
+    x, y = np.meshgrid(u, u)
+    dome = size - 0.3 * (x**2 + y**2) / size                        # 0.4 size at the corners
+    top = np.stack([x.ravel(), y.ravel(), dome.ravel()], axis=1)
+    bottom = np.array([[sx * size, sy * size, -size] for sx in (-1, 1) for sy in (-1, 1)])
+    return np.concatenate([top, bottom])
 
 
 def check_timestep(name: str, timestep) -> None:
@@ -211,11 +283,12 @@ def add_taxel_pad(
     pad = parent.add_body(name=name, pos=pos, quat=list(quat / np.linalg.norm(quat)))
     half_x = config.cols * config.pitch / 2
     half_y = config.rows * config.pitch / 2
+    sag = -float(taxel_frames(config)[0][..., 2].min())           # how far a curved surface falls at its edges
     pad.add_geom(
         name=f"{name}_backing",
         type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[half_x, half_y, config.backing_thickness / 2],
-        pos=[0, 0, -config.backing_thickness / 2],
+        pos=[0, 0, -config.backing_thickness / 2 - sag],
         rgba=[0.25, 0.25, 0.3, 1],
         mass=0.002,
         # the backing is structure, not skin: it does not collide, so only taxels carry contact forces
@@ -223,6 +296,10 @@ def add_taxel_pad(
         conaffinity=0,
     )
     geom_type = GEOM_TYPES[config.geom]
+    mesh = None
+    if config.geom == "mesh":
+        mesh = f"{name}_taxel_cap"
+        spec.add_mesh(name=mesh, uservert=taxel_cap_vertices(config.size).ravel().tolist())
     mass = config.mass * config.alpha
     # inertia of the taxel body (solid sphere or cube), scaled by alpha like its mass
     if config.geom == "sphere":
@@ -230,14 +307,17 @@ def add_taxel_pad(
     else:
         inertia = mass * (2 * config.size) ** 2 / 6
     sensors = []
+    bases, normals = taxel_frames(config)
     for i, j in np.ndindex(config.rows, config.cols):
-        x, y = taxel_positions(config)[i, j]
+        centre = bases[i, j] + config.size * normals[i, j]        # the taxel's centre, ``size`` above its base
+        frame = _quat_z_to(normals[i, j])
         tname = taxel_name(name, i, j)
         holder = pad if config.mount == "rigid" else pad.add_body(
-            name=tname, pos=[x, y, config.size], mass=mass, inertia=[inertia] * 3, explicitinertial=True,
+            name=tname, pos=centre.tolist(), quat=frame, mass=mass, inertia=[inertia] * 3, explicitinertial=True,
             ipos=[0, 0, 0], iquat=[1, 0, 0, 0],
         )
-        local = [x, y, config.size] if config.mount == "rigid" else [0, 0, 0]
+        local = centre.tolist() if config.mount == "rigid" else [0, 0, 0]
+        local_quat = frame if config.mount == "rigid" else [1, 0, 0, 0]
         if config.mount == "slide":
             holder.add_joint(
                 name=f"{tname}_slide",
@@ -254,6 +334,8 @@ def add_taxel_pad(
             type=geom_type,
             size=[config.size] * 3,
             pos=local,
+            quat=local_quat,
+            **({"meshname": mesh} if mesh else {}),
             contype=config.contype,
             conaffinity=config.conaffinity,
             condim=3,
@@ -269,13 +351,16 @@ def add_taxel_pad(
             type=site_type,
             size=[config.size * SITE_MARGIN] * 3,
             pos=local,
+            quat=local_quat,
             rgba=[0, 0, 0, 0],
         )
-        sensors.append((touch_sensor_name(name, i, j), f"{tname}_site"))
+        sensors.append(((touch_sensor_name if config.readout == "touch" else force_sensor_name)(name, i, j),
+                        f"{tname}_site"))
+    kind = mujoco.mjtSensor.mjSENS_TOUCH if config.readout == "touch" else mujoco.mjtSensor.mjSENS_FORCE
     for sensor_name, site_name in sensors:
         spec.add_sensor(
             name=sensor_name,
-            type=mujoco.mjtSensor.mjSENS_TOUCH,
+            type=kind,
             objtype=mujoco.mjtObj.mjOBJ_SITE,
             objname=site_name,
         )

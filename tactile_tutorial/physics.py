@@ -10,7 +10,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from tactile_tutorial.checks import check_instance
+from tactile_tutorial.checks import check_instance, check_number
 from tactile_tutorial.hand import WRIST_JOINTS, HandConfig, hand_scene
 from tactile_tutorial.objects import ObjectShape, add_object
 
@@ -44,6 +44,10 @@ class GraspPhysics:
         self._obj_body = m.body("object").id
         self.readers = [hand.sensor.reader(m, name) for name in hand.pad_names]
         self._skin_geoms = np.concatenate([r.skin_geoms for r in self.readers])
+        types = m.geom_type[self._skin_geoms]
+        self._skin_boxes = types == mujoco.mjtGeom.mjGEOM_BOX
+        self._skin_reach = np.where(types == mujoco.mjtGeom.mjGEOM_SPHERE, m.geom_size[self._skin_geoms, 0],
+                                    hand.sensor.skin_radius)
         self._full_gain = m.actuator_gainprm[self._act_finger, 0].copy()
         self.hand_origin = m.body("hand").pos.copy()
         mujoco.mj_forward(m, self.data)
@@ -84,8 +88,16 @@ class GraspPhysics:
         return float(self.data.xpos[self._obj_body, 2] - self.shape.rest_height)
 
     def skin_bottom(self) -> float:
-        """Height of the lowest point of the fingertips' sensing skin (m)."""
-        return float(self.data.geom_xpos[self._skin_geoms, 2].min() - self.hand.sensor.skin_radius)
+        """Height of the lowest point of the fingertips' sensing skin (m): a sphere's centre less its radius, a
+        box's (a rigid plate's) centre less its half-extent along the vertical, any other geom's (a mesh taxel's)
+        centre less the design's ``skin_radius``."""
+        z, reach = self.data.geom_xpos[self._skin_geoms, 2], self._skin_reach
+        if self._skin_boxes.any():
+            boxes = self._skin_geoms[self._skin_boxes]
+            vertical = np.abs(self.data.geom_xmat[boxes].reshape(-1, 3, 3)[:, 2, :])   # each box axis's z part
+            reach = reach.copy()
+            reach[self._skin_boxes] = (vertical * self.model.geom_size[boxes]).sum(axis=1)
+        return float((z - reach).min())
 
     def warnings(self) -> int:
         """How many MuJoCo warnings have been raised so far (a rise means the physics became unstable)."""
@@ -127,6 +139,7 @@ class GraspPhysics:
     def step(self, n: int) -> None:
         """``n`` substeps. The sensors are computed in the last one only: nothing reads them in between (the
         same readings, bit for bit; ``benchmarks/train_speed.py``)."""
+        check_number("GraspPhysics.step: n", n, low=1, integer=True)
         if n > 1:
             flags = self.model.opt.disableflags
             self.model.opt.disableflags = flags | self._NO_SENSORS

@@ -397,3 +397,27 @@ def format_steps(ax, axis: str = "x"):
     which = ax.xaxis if axis == "x" else ax.yaxis
     which.set_major_formatter(FuncFormatter(lambda v, _: f"{v / 1000:g}k" if v else "0"))
     return ax
+
+
+def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band: bool = True):
+    """Success against the evaluation noise level from a sweep's ``results.json`` (``sweeps.evaluate``): one curve
+    per arm and training group, with its Wilson band; groups as line styles, arms as colours. Returns ``ax``."""
+    styles = ["-", "--", ":", "-."]
+    levels = [float(level) for level in results["noise_scales"]]
+    for arm, by_group in results["curves"].items():
+        names = [g for g in by_group if groups is None or g in groups]
+        for k, group in enumerate(names):
+            row = by_group[group].get(condition)
+            if not row:
+                continue
+            x = [level for level in levels if str(level) in row]
+            cells = [row[str(level)] for level in x]
+            label = f"{'with' if arm == 'touch' else 'without'} touch" + ("" if group == "all" else f", {group}")
+            ax.plot(x, [c["success"] for c in cells], styles[k % len(styles)], marker="o", ms=3.5,
+                    color=ARM_COLORS.get(arm), label=label)
+            if band:
+                ax.fill_between(x, [c["low"] for c in cells], [c["high"] for c in cells], color=ARM_COLORS.get(arm),
+                                alpha=0.12)
+    ax.set(xlabel="evaluation pose-noise scale (x the env's noise)", ylabel="success rate", ylim=(0, 1.02))
+    ax.legend(fontsize=7)
+    return ax

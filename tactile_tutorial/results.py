@@ -24,7 +24,7 @@ from tactile_tutorial.evaluation import PAPER_TABLE, evaluate, load_policy, succ
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.information import decoder_baseline
 from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.statistics import bootstrap_interval, compare_arms, mcnemar, wilson_interval
+from tactile_tutorial.statistics import bootstrap_interval, compare_arms, paired_summary, wilson_interval
 from tactile_tutorial.training import TrainConfig
 
 SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
@@ -54,16 +54,15 @@ def evaluate_split(policy, env: TactileGraspEnv, objects, trials: int, first_see
             "wall_time_s": round(time.time() - started, 1)}
 
 
-def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES, test_trials: int = 0) -> dict:
-    """Evaluate a run's best checkpoint on the paper-style seeds (``trials`` per object) and, if
-    ``test_trials``, on the test seeds; write its model card; return it."""
+def training_card(run_dir: Path, command_dir: Path | None = None) -> dict:
+    """The model card's training part, from a finished run's state: the command that reproduces it (its ``--out``
+    is ``command_dir``, by default the run's folder), the arm, seed, steps, best step and validation, wall time,
+    versions, config, and the best checkpoint with its sha256."""
     state = runs.read_state(run_dir)
     config = state["config"]
-    env = TactileGraspEnv(object=list(objects), touch=config["touch"], **config["env_kwargs"])
     checkpoint = runs.checkpoint_dir(run_dir, "best")
-    model = load_policy(checkpoint, env)
-    card = {
-        "command": train_command(config, run_dir),
+    return {
+        "command": train_command(config, command_dir or run_dir),
         "arm": runs.arm_name(config["touch"]),
         "seed": config["seed"],
         "steps": state["steps"],
@@ -74,10 +73,23 @@ def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES, test_trials: 
         "config": config,
         "checkpoint": str(checkpoint.relative_to(run_dir)),
         "sha256": checkpoints.digest(checkpoint),
-        "evaluation": evaluate_split(model, env, objects, trials, seeds.EVALUATION),
     }
+
+
+def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES, test_trials: int = 0) -> dict:
+    """Evaluate a run's best checkpoint on the paper-style seeds (``trials`` per object) and, if
+    ``test_trials``, on the test seeds; write its model card; return it."""
+    state = runs.read_state(run_dir)
+    config = state["config"]
+    env = TactileGraspEnv(object=list(objects), touch=config["touch"], **config["env_kwargs"])
+    checkpoint = runs.checkpoint_dir(run_dir, "best")
+    model = load_policy(checkpoint, env)
+    card = {**training_card(run_dir), "evaluation": evaluate_split(model, env, objects, trials, seeds.EVALUATION)}
+    previous = json.loads((run_dir / runs.MODEL_CARD).read_text()) if (run_dir / runs.MODEL_CARD).exists() else {}
     if test_trials:
         card["test"] = evaluate_split(model, env, objects, test_trials, seeds.TEST)
+    elif "test" in previous and previous.get("sha256") == card["sha256"]:
+        card["test"] = previous["test"]  # this checkpoint's one test evaluation, kept (not scored again)
     runs.atomic_write_text(run_dir / runs.MODEL_CARD, json.dumps(card, indent=1))
     return card
 
@@ -95,6 +107,8 @@ nearest-neighbour decoding of that arm's observation; a baseline, not a bound)."
 
 def baseline_row(label: str, trials: int, first_seed: int = seeds.EVALUATION, n_fit: int = 600) -> dict[str, float]:
     """Success per object of the baseline ``label`` (a key of ``BASELINES``) on ``trials`` seeds per object."""
+    if label not in BASELINES:
+        raise ValueError(f"baseline_row: label={label!r} is invalid: allowed: one of {list(BASELINES)}")
     kind = BASELINES[label]
     if kind.startswith("decoder"):
         return decoder_baseline(kind == "decoder_touch", n_fit=n_fit, n_eval=trials, seed=first_seed,
@@ -125,8 +139,9 @@ def paired_comparison(cards: list[dict], split: str = "evaluation") -> dict | No
     a, b = outcome_matrix(by_arm["touch"], split=split), outcome_matrix(by_arm["no_touch"], split=split)
     if a.shape != b.shape:
         return None
-    return {**mcnemar(a, b), "touch": bootstrap_interval(a), "no_touch": bootstrap_interval(b),
-            "difference": bootstrap_interval(a, paired_with=b)}
+    summary = paired_summary(a, b)
+    return {**{k: summary[k] for k in ("a_only", "b_only", "p_exact")}, "touch": summary["a"],
+            "no_touch": summary["b"], "difference": summary["difference"]}
 
 
 def arm_summary(cards: list[dict], split: str) -> dict:
@@ -212,6 +227,9 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
         lines.append(paired_sentence(results["paired"]))
     if "test" in results:
         lines += markdown_test_table(results["test"])
+    elif any("test" in c for c in cards):
+        lines.append("\nNo test table: not every run's model card holds a test evaluation on the same seeds "
+                     "(`results --test-trials N` scores them).")
     for arm, label in (("touch", "with touch"), ("no_touch", "without touch")):
         arm_runs = results["runs"][arm]
         lines.append(f"Runs {label}: {min(arm_runs['wall_time_s']):.0f}–{max(arm_runs['wall_time_s']):.0f} s of training "
@@ -224,8 +242,6 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
     runs.atomic_write_text(out / runs.RESULTS_MD, "\n".join(lines) + "\n")
     print("\n".join(lines))
     return results
-
-
 
 
 def markdown_test_table(test: dict) -> list[str]:

@@ -14,6 +14,7 @@ range                   first seed       used by
                                          ``TRAINING + 1000 s + i``; later episodes continue its stream.
 ``DECODER_FIT``         2,000,000        the episodes ``information.decoder_baseline`` fits on.
 ``NEXT_STEP``           3,000,000        notebook 08's next-step cell (the shipped policies at 2x noise).
+``SWEEP``               4,000,000        ``sweeps.evaluate``: every sweep run at every evaluation level.
 ``EXPERIMENTS``         7,000,000        notebooks' and notes' own measurements (contact settings, ...).
 ``TEST``                10,000,000       the test table: fixed on 2026-12-15, before any run was scored on
                                          it. **Never tune on it**: no design choice, no training run and
@@ -35,12 +36,13 @@ look easy at once); staggered, they hold 100."""
 TRAINING = 1_000_000
 DECODER_FIT = 2_000_000
 NEXT_STEP = 3_000_000
+SWEEP = 4_000_000
 EXPERIMENTS = 7_000_000
 TEST = 10_000_000
 END = 2**31 - 1  # the largest seed a Gymnasium env takes is far larger; this keeps seeds int32-friendly
 
 _STARTS = {"EVALUATION": EVALUATION, "VALIDATION": VALIDATION, "TRAINING": TRAINING, "DECODER_FIT": DECODER_FIT,
-           "NEXT_STEP": NEXT_STEP, "EXPERIMENTS": EXPERIMENTS, "TEST": TEST}
+           "NEXT_STEP": NEXT_STEP, "SWEEP": SWEEP, "EXPERIMENTS": EXPERIMENTS, "TEST": TEST}
 RANGES = {name: range(start, ([*_STARTS.values()] + [END])[i + 1])
           for i, (name, start) in enumerate(_STARTS.items())}
 """``{name: range}``: each range runs up to the next one's first seed."""

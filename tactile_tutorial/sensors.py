@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 
 from tactile_tutorial.checks import check_choice, check_name, check_number, shown
-from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad
+from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, taxel_frames
 from tactile_tutorial.tactile import TRANSFORMS, TactileReader, centroid, check_stride, downsample, transform
 
 SENSORS: dict[str, type] = {}
@@ -96,16 +96,273 @@ class TaxelPad:
 
 class SensorReader:
     """One built fingertip sensor in a compiled model: ``read(data)`` gives its image, ``taxels`` its
-    per-taxel forces (for colouring the render), ``skin_geoms`` the geoms of its sensing surface."""
+    per-taxel forces (for colouring the render), ``skin_geoms`` the geoms of its sensing surface.
+
+    ``unit`` is what the image measures ("N" for force designs); ``cell_positions()`` where each image cell sits
+    on the pad (x, y in its frame, m); ``shear(data)`` the design's tangential channel per cell, or None for a
+    design that senses normal force only (the taxel pads)."""
+
+    unit = "N"
 
     def __init__(self, design, taxels: TactileReader, model: mujoco.MjModel, name: str):
         self.design, self.taxels, self.name = design, taxels, name
-        self.skin_geoms = np.array([g for g in range(model.ngeom)
-                                    if model.body(model.geom_bodyid[g]).name.startswith(name)])
+        self.skin_geoms = np.array([g for g in range(model.ngeom)     # what can touch: not the backing plate
+                                    if model.body(model.geom_bodyid[g]).name.startswith(name)
+                                    and (model.geom_contype[g] or model.geom_conaffinity[g])])
 
     def read(self, data: mujoco.MjData) -> np.ndarray:
         """The design's image (N), a ``design.shape`` array."""
         return self.design.image(self.taxels.read(data))
+
+    def cell_positions(self) -> np.ndarray:
+        """``(rows, cols, 2)``: each cell's x, y on the pad (m, the pad's frame; on a curved pad the projection
+        of the taxel's base onto the pad's plane)."""
+        return taxel_frames(self.design.config)[0][..., :2]
+
+    def shear(self, data: mujoco.MjData) -> np.ndarray | None:
+        """Tangential readings per cell (N, ``(rows, cols, 2)``) for a force readout, or None: a touch sensor
+        reports the normal force only."""
+        return self.taxels.read_shear(data)
+
+
+@register_sensor("mesh_taxel_pad")
+@dataclass(frozen=True)
+class MeshTaxelPad(TaxelPad):
+    """The paper's "mesh-based geometric structure": the same slide-joint taxels with a mesh geom each, a
+    rounded-square cap (``pads.taxel_cap_vertices``) that tiles the fingertip more fully than a sphere."""
+
+    config: TaxelPadConfig = field(default_factory=lambda: TaxelPadConfig(rows=3, cols=5, pitch=0.0045, geom="mesh"))
+
+
+@register_sensor("touch_site_pad")
+@dataclass(frozen=True)
+class TouchSitePad(TaxelPad):
+    """No taxel joints: the same grid of sphere geoms, sites and touch sensors fixed on a rigid plate. It reads
+    only where MuJoCo's collision puts contact points, a few per object."""
+
+    config: TaxelPadConfig = field(default_factory=lambda: TaxelPadConfig(rows=3, cols=5, pitch=0.0045, mount="rigid"))
+
+
+@register_sensor("no_sensor")
+@dataclass(frozen=True)
+class NoSensor:
+    """No sensing: a rigid box of the default pad's footprint where the pad would be, colliding as taxels do.
+    The baseline of the cost-of-touch table (its image is a single cell that always reads 0)."""
+
+    width: float = 0.0225
+    """across the finger (m): the default pad's 5 x 4.5 mm."""
+    height: float = 0.0135
+    """along the finger (m): 3 x 4.5 mm."""
+    thickness: float = 0.003
+    """the box's thickness (m): the sphere taxel's 2 x 1.5 mm column."""
+
+    def __post_init__(self):
+        for name in ("width", "height", "thickness"):
+            check_number(f"NoSensor.{name}", getattr(self, name), low=0, low_open=True)
+
+    shape = (1, 1)
+
+    @property
+    def pitch(self) -> float:
+        return self.width
+
+    @property
+    def footprint(self) -> tuple[float, float]:
+        return (self.width, self.height)
+
+    @property
+    def skin_radius(self) -> float:
+        return self.thickness / 2
+
+    def build(self, spec: mujoco.MjSpec, body: mujoco.MjsBody, name: str, pos, quat) -> None:
+        pad = body.add_body(name=name, pos=list(pos), quat=list(quat))
+        pad.add_geom(name=f"{name}_skin", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, self.thickness / 2],
+                     size=[self.width / 2, self.height / 2, self.thickness / 2], mass=0.002, condim=3,
+                     friction=[1.0, 0.005, 0.0001], solref=[0.004, 1.0], solimp=[0.9, 0.95, 0.001, 0.5, 2.0],
+                     rgba=[0.5, 0.5, 0.55, 1])
+
+    def reader(self, model: mujoco.MjModel, name: str) -> "NoSensorReader":
+        return NoSensorReader(model, name)
+
+
+class NoSensorReader:
+    """``NoSensor``'s reader: a 1x1 image of 0, no shear."""
+
+    unit, taxels = "N", None
+
+    def __init__(self, model: mujoco.MjModel, name: str):
+        self.name = name
+        self.skin_geoms = np.array([model.geom(f"{name}_skin").id])
+
+    def read(self, data: mujoco.MjData) -> np.ndarray:
+        return np.zeros((1, 1))
+
+    def cell_positions(self) -> np.ndarray:
+        return np.zeros((1, 1, 2))
+
+    def shear(self, data: mujoco.MjData) -> None:
+        return None
+
+
+@dataclass(frozen=True)
+class _RigidGrid:
+    """What MuJoCo's own grid sensors share: a rigid plate (one collision box of the footprint) and a
+    ``rows x cols`` grid of cells over it, ``pitch`` apart (rows along the pad's y, columns along x)."""
+
+    rows: int = 3
+    cols: int = 5
+    pitch: float = 0.0045
+    thickness: float = 0.003
+    """the plate's thickness (m): the sphere taxel's 2 x 1.5 mm column."""
+
+    def __post_init__(self):
+        cls = type(self).__name__
+        for name in ("rows", "cols"):
+            check_number(f"{cls}.{name}", getattr(self, name), low=1, integer=True)
+        for name in ("pitch", "thickness"):
+            check_number(f"{cls}.{name}", getattr(self, name), low=0, low_open=True)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.rows, self.cols)
+
+    @property
+    def footprint(self) -> tuple[float, float]:
+        return (self.cols * self.pitch, self.rows * self.pitch)
+
+    @property
+    def skin_radius(self) -> float:
+        return self.thickness / 2
+
+    def cell_positions(self) -> np.ndarray:
+        xs = (np.arange(self.cols) - (self.cols - 1) / 2) * self.pitch
+        ys = (np.arange(self.rows) - (self.rows - 1) / 2) * self.pitch
+        return np.stack(np.meshgrid(xs, ys), axis=-1)
+
+    def _plate(self, body: mujoco.MjsBody, name: str, pos, quat) -> mujoco.MjsBody:
+        pad = body.add_body(name=name, pos=list(pos), quat=list(quat))
+        # the plate's outer face is the pad's z = thickness (where the taxel tips are on the taxel pad)
+        pad.add_geom(name=f"{name}_skin", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, self.thickness / 2],
+                     size=[*(np.array(self.footprint) / 2), self.thickness / 2], mass=0.002, condim=3,
+                     friction=[1.0, 0.005, 0.0001], solref=[0.004, 1.0], solimp=[0.9, 0.95, 0.001, 0.5, 2.0],
+                     rgba=[0.85, 0.85, 0.9, 1])
+        return pad
+
+
+class _GridReader:
+    """The reader of a ``_RigidGrid`` design: one sensor's data, reshaped by the design's ``split``."""
+
+    taxels = None
+
+    def __init__(self, design, model: mujoco.MjModel, name: str, unit: str):
+        self.design, self.name, self.unit = design, name, unit
+        sensor = model.sensor(f"{name}_grid")
+        self._adr, self._dim = sensor.adr[0], sensor.dim[0]
+        self.skin_geoms = np.array([model.geom(f"{name}_skin").id])
+
+    def _data(self, data: mujoco.MjData) -> np.ndarray:
+        return data.sensordata[self._adr:self._adr + self._dim]
+
+    def read(self, data: mujoco.MjData) -> np.ndarray:
+        return self.design.split(self._data(data))[0]
+
+    def shear(self, data: mujoco.MjData) -> np.ndarray:
+        return self.design.split(self._data(data))[1]
+
+    def cell_positions(self) -> np.ndarray:
+        return self.design.cell_positions()
+
+
+@register_sensor("touch_grid")
+@dataclass(frozen=True)
+class TouchGridPad(_RigidGrid):
+    """MuJoCo's ``touch_grid`` sensor plugin on a rigid plate: every contact of the fingertip is binned by the
+    direction in which a site ``view_height`` above the plate sees it; a cell reports the contact forces in it
+    (normal and two tangential, N). Cells are angular, spanning the footprint (plus 5 %) at the plate."""
+
+    view_height: float = 0.01
+    """how far above the plate's face the plugin's site looks down from (m)."""
+
+    def __post_init__(self):
+        super().__post_init__()
+        check_number("TouchGridPad.view_height", self.view_height, low=0, low_open=True)
+
+    def build(self, spec: mujoco.MjSpec, body: mujoco.MjsBody, name: str, pos, quat) -> None:
+        pad = self._plate(body, name, pos, quat)
+        pad.add_site(name=f"{name}_view", pos=[0, 0, self.thickness + self.view_height])   # looks along -z
+        plugin = "mujoco.sensor.touch_grid"
+        if not any(p.plugin_name == plugin for p in spec.plugins):
+            spec.activate_plugin(plugin)
+        fov = [1.05 * np.degrees(np.arctan(half / self.view_height)) for half in np.array(self.footprint) / 2]
+        instance = spec.add_plugin(name=f"{name}_touch_grid", plugin_name=plugin, active=True)
+        instance.config = {"nchannel": "3", "size": f"{self.cols} {self.rows}", "fov": f"{fov[0]} {fov[1]}",
+                           "gamma": "0"}
+        sensor = spec.add_sensor(name=f"{name}_grid", type=mujoco.mjtSensor.mjSENS_PLUGIN,
+                                 objtype=mujoco.mjtObj.mjOBJ_SITE, objname=f"{name}_view")
+        sensor.plugin = instance
+        sensor.plugin.name, sensor.plugin.plugin_name = f"{name}_touch_grid", plugin
+
+    def reader(self, model: mujoco.MjModel, name: str) -> _GridReader:
+        return _GridReader(self, model, name, "N")
+
+    def split(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(normal image, shear) from the plugin's channel-major output. It reports the force *on* the sensor in
+        the site's axes, so a press reads negative along z: the image is its negation, clipped at 0; the shear
+        (along the pad's x and y) is the force the object drags the pad with, as the force readout's."""
+        channels = np.asarray(values).reshape(3, self.rows, self.cols)
+        return np.maximum(-channels[0], 0.0), np.moveaxis(channels[1:], 0, -1)
+
+
+@register_sensor("tactile_sensor")
+@dataclass(frozen=True)
+class NativeTactilePad(_RigidGrid):
+    """MuJoCo's native ``tactile`` sensor (``mjSENS_TACTILE``) on a rigid plate: the vertices of a sensing mesh
+    (one per cell, on the plate's face) are its taxels, and each reports how deep it sits inside the geom it
+    touches (reported here in mm) and the slip speed along the pad's x and y (m/s). Depth is geometry, not
+    force: MuJoCo's soft contact sinks by force over effective mass (through ``solref``/``solimp``), so under
+    gravity alone any mass sinks by the same depth (notebook 09, ``benchmarks/native_tactile.py``)."""
+
+    def build(self, spec: mujoco.MjSpec, body: mujoco.MjsBody, name: str, pos, quat) -> None:
+        pad = self._plate(body, name, pos, quat)
+        cells = self.cell_positions().reshape(-1, 2)
+        mesh = spec.add_mesh(name=f"{name}_taxels")
+        mesh.uservert = np.c_[cells, np.zeros(len(cells))].ravel().tolist()
+        mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+        # one frame per vertex, [normal, tangent 1, tangent 2] = [z, x, y], so the slips are along x and y
+        mesh.usernormal = np.tile([0, 0, 1, 1, 0, 0, 0, 1, 0], len(cells)).astype(float).tolist()
+        grid = np.arange(len(cells)).reshape(self.rows, self.cols)
+        faces = []
+        for i, j in np.ndindex(max(self.rows - 1, 1), max(self.cols - 1, 1)):
+            if self.rows > 1 and self.cols > 1:
+                a, b, c, d = grid[i, j], grid[i, j + 1], grid[i + 1, j], grid[i + 1, j + 1]
+                faces += [a, b, c, d, c, b]
+        mesh.userface = faces
+        pad.add_geom(name=f"{name}_taxel_mesh", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"{name}_taxels",
+                     pos=[0, 0, self.thickness], contype=0, conaffinity=0, density=0, group=3)
+        spec.add_sensor(name=f"{name}_grid", type=mujoco.mjtSensor.mjSENS_TACTILE, objtype=mujoco.mjtObj.mjOBJ_MESH,
+                        objname=f"{name}_taxels", reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=f"{name}_taxel_mesh")
+
+    def reader(self, model: mujoco.MjModel, name: str) -> _GridReader:
+        return _GridReader(self, model, name, "mm")
+
+    def split(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(depth image in mm, slip speeds (rows, cols, 2) in m/s) from the sensor's channel-major output."""
+        channels = np.asarray(values).reshape(3, self.rows, self.cols)
+        return 1000.0 * channels[0], np.moveaxis(channels[1:], 0, -1)
+
+
+DESIGN_VARIANTS: dict[str, dict] = {
+    "sphere taxels (shipped)": {"design": "taxel_pad"},
+    "mesh taxels (the paper's)": {"design": "mesh_taxel_pad"},
+    "mesh taxels, curved fingertip": {"design": "mesh_taxel_pad", "surface": "cylinder"},
+    "sphere taxels, force readout": {"design": "taxel_pad", "readout": "force"},
+    "touch sites on a rigid pad": {"design": "touch_site_pad"},
+    "touch_grid plugin": {"design": "touch_grid"},
+    "native tactile sensor": {"design": "tactile_sensor"},
+    "no sensing": {"design": "no_sensor"},
+}
+"""the designs notebook 09 and ``benchmarks/sensor_designs.py`` compare, by label, as ``sensor_from_dict`` input
+(``HandConfig(sensor=...)``, the CLI's ``--env-kwargs '{"hand": {"sensor": ...}}'``)."""
 
 
 def sensor_from_dict(value) -> object:
@@ -117,12 +374,18 @@ def sensor_from_dict(value) -> object:
     if not isinstance(name, str) or name not in SENSORS:
         raise ValueError(f"sensor design={shown(name)} is unknown: allowed: {sorted(SENSORS)}")
     cls = SENSORS[name]
-    pad_fields = {f.name for f in dataclasses.fields(TaxelPadConfig)}
-    unknown = sorted(set(value) - pad_fields)
+    if not dataclasses.is_dataclass(cls):
+        raise ValueError(f"sensor design={name!r} is registered but is not a dataclass, so a dict cannot build it: "
+                         "allowed: build it in Python (HandConfig(sensor=...)), or make it a dataclass")
+    on_pad = isinstance(getattr(cls(), "config", None), TaxelPadConfig)   # a taxel pad: the dict holds its pad's fields
+    fields = {f.name for f in dataclasses.fields(TaxelPadConfig if on_pad else cls)}
+    unknown = sorted(set(value) - fields)
     if unknown:
-        raise ValueError(f"sensor {value!r} is invalid: unknown fields {unknown}; allowed: {sorted(pad_fields)}")
+        raise ValueError(f"sensor {value!r} is invalid: unknown fields {unknown}; allowed: {sorted(fields)}")
     value = {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
-    return cls(dataclasses.replace(cls().config, **value))  # the design's own defaults, then the dict's
+    if on_pad:
+        return cls(dataclasses.replace(cls().config, **value))  # the design's own defaults, then the dict's
+    return cls(**value)
 
 
 @dataclass(frozen=True)

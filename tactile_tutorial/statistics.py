@@ -148,3 +148,11 @@ def bootstrap_interval(outcomes, n_boot: int = 10_000, level: float = 0.95, seed
     tail = (1 - level) / 2 * 100
     low, high = np.percentile(stats, [tail, 100 - tail])
     return float(low), float(high)
+
+
+def paired_summary(outcomes_a, outcomes_b) -> dict:
+    """Two arms on the same episodes, runs paired by training seed (``(runs, episodes)`` 0/1 arrays of one shape):
+    McNemar's counts and exact one-sided p (a better than b), each arm's two-level bootstrap interval and the
+    paired interval of the difference a - b."""
+    return {**mcnemar(outcomes_a, outcomes_b), "a": bootstrap_interval(outcomes_a), "b": bootstrap_interval(outcomes_b),
+            "difference": bootstrap_interval(outcomes_a, paired_with=outcomes_b)}

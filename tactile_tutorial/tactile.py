@@ -14,7 +14,7 @@ import numpy as np
 
 from tactile_tutorial.checks import (check_array, check_choice, check_instance, check_name, check_number, check_rng,
                                      shown)
-from tactile_tutorial.pads import touch_sensor_name
+from tactile_tutorial.pads import force_sensor_name, touch_sensor_name
 
 TRANSFORMS = ("raw", "binary", "log")
 
@@ -34,22 +34,28 @@ class TactileReader:
         for name, value in (("rows", rows), ("cols", cols)):
             check_number(f"TactileReader: {name}", value, low=1, integer=True)
         self.pad, self.rows, self.cols = pad, rows, cols
+        # a touch readout is one number per taxel; a force readout three (shear x, shear y, axial) per taxel
+        self.readout = "touch" if _sensor_id(model, touch_sensor_name(pad, 0, 0)) >= 0 else "force"
+        name = touch_sensor_name if self.readout == "touch" else force_sensor_name
         adr = []
         for i, j in np.ndindex(rows, cols):
-            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, touch_sensor_name(pad, i, j))
+            sid = _sensor_id(model, name(pad, i, j))
             if sid < 0:
-                raise ValueError(f"TactileReader: pad={pad!r} has no touch sensor "
-                                 f"{touch_sensor_name(pad, i, j)!r} for shape ({rows}, {cols}); "
+                raise ValueError(f"TactileReader: pad={pad!r} has no touch or force sensor "
+                                 f"{name(pad, i, j)!r} for shape ({rows}, {cols}); "
                                  f"pads in this model: {pad_names(model)}")
             adr.append(model.sensor_adr[sid])
-        self._adr = np.asarray(adr)
+        adr = np.asarray(adr)
+        self._adr = adr if self.readout == "touch" else adr + 2
+        self._shear = None if self.readout == "touch" else np.stack([adr, adr + 1], axis=-1)
 
     @staticmethod
     def _infer_shape(model, pad):
+        name = touch_sensor_name if _sensor_id(model, touch_sensor_name(pad, 0, 0)) >= 0 else force_sensor_name
         rows = cols = 0
-        while mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, touch_sensor_name(pad, rows, 0)) >= 0:
+        while _sensor_id(model, name(pad, rows, 0)) >= 0:
             rows += 1
-        while mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, touch_sensor_name(pad, 0, cols)) >= 0:
+        while _sensor_id(model, name(pad, 0, cols)) >= 0:
             cols += 1
         if rows == 0:
             raise ValueError(f"TactileReader: pad={pad!r} is not in the model; pads in this model: "
@@ -61,8 +67,21 @@ class TactileReader:
         return (self.rows, self.cols)
 
     def read(self, data: mujoco.MjData) -> np.ndarray:
-        """The pad's normal forces (N) as a ``(rows, cols)`` array, a copy."""
-        return data.sensordata[self._adr].reshape(self.rows, self.cols).copy()
+        """The pad's normal forces (N) as a ``(rows, cols)`` array, a copy. A force readout's axial force is
+        clipped at zero (a taxel hanging under its own weight reads no touch)."""
+        image = data.sensordata[self._adr].reshape(self.rows, self.cols)
+        return image.copy() if self.readout == "touch" else np.maximum(image, 0.0)
+
+    def read_shear(self, data: mujoco.MjData) -> np.ndarray | None:
+        """``(rows, cols, 2)``: the shear force on each taxel along the pad's x and y (N; the taxel's frame, which
+        is the pad's on a flat pad), or None for a touch readout (it has no shear)."""
+        if self._shear is None:
+            return None
+        return -data.sensordata[self._shear].reshape(self.rows, self.cols, 2)
+
+
+def _sensor_id(model: mujoco.MjModel, name: str) -> int:
+    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)
 
 
 def pad_names(model: mujoco.MjModel) -> list[str]:
@@ -70,8 +89,9 @@ def pad_names(model: mujoco.MjModel) -> list[str]:
     names = []
     for sid in range(model.nsensor):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SENSOR, sid) or ""
-        if name.endswith("_taxel_0_0_touch"):
-            names.append(name[: -len("_taxel_0_0_touch")])
+        for suffix in ("_taxel_0_0_touch", "_taxel_0_0_force"):
+            if name.endswith(suffix):
+                names.append(name[: -len(suffix)])
     return names
 
 

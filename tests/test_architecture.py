@@ -75,7 +75,7 @@ def test_imports_flow_one_way():
             visit(node, [node])
     assert not cycles, cycles
     # the layers the README names: the env below evaluation below training below the CLI
-    order = ["grasp_env", "evaluation", "training", "results", "cli"]
+    order = ["grasp_env", "evaluation", "training", "results", "sweeps", "cli"]
     for low, high in zip(order, order[1:]):
         assert f"tactile_tutorial.{low}" not in _reach(graph, f"tactile_tutorial.{low}") - {f"tactile_tutorial.{low}"}
         assert f"tactile_tutorial.{high}" not in _reach(graph, f"tactile_tutorial.{low}"), (low, high)

@@ -34,9 +34,9 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tactile_tutorial import (constraints, contacts, hand, information, learning_curves, noise,  # noqa: E402
-                              objects, observation, recording, rendering, reward, rollout, schedule, seeds,
-                              sensors, statistics)
+from tactile_tutorial import (constraints, contacts, fidelity, hand, information, learning_curves,  # noqa: E402
+                              noise, objects, observation, pads, recording, rendering, reward, rollout, schedule,
+                              seeds, sensors, statistics, sweeps)
 from tactile_tutorial.training import TrainConfig  # noqa: E402
 from tactile_tutorial.baselines import planned_pose_policy  # noqa: E402
 from tactile_tutorial.grasp_env import TactileGraspEnv  # noqa: E402
@@ -351,7 +351,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("TaxelPadConfig(backing_thickness=inf)", lambda: TaxelPadConfig(backing_thickness=INF), ValueError, q("TaxelPadConfig.backing_thickness=inf is invalid")),
     ("TaxelPadConfig(rows=2.0)", lambda: TaxelPadConfig(rows=2.0), ValueError, q("TaxelPadConfig.rows=2.0 is invalid: allowed: an integer >= 1")),
     ("TaxelPadConfig(cols=0)", lambda: TaxelPadConfig(cols=0), ValueError, q("TaxelPadConfig.cols=0 is invalid")),
-    ("TaxelPadConfig(geom='cylinder')", lambda: TaxelPadConfig(geom="cylinder"), ValueError, q("TaxelPadConfig.geom='cylinder' is invalid: allowed: one of ['box', 'sphere']")),
+    ("TaxelPadConfig(geom='cylinder')", lambda: TaxelPadConfig(geom="cylinder"), ValueError, q("TaxelPadConfig.geom='cylinder' is invalid: allowed: one of ['box', 'mesh', 'sphere']")),
     ("TaxelPadConfig(mount='glued')", lambda: TaxelPadConfig(mount="glued"), ValueError, q("TaxelPadConfig.mount='glued' is invalid")),
     ("TaxelPadConfig(friction=(nan, 0.005, 0.0001))", lambda: TaxelPadConfig(friction=(NAN, 0.005, 0.0001)), ValueError, q("TaxelPadConfig.friction=(nan, 0.005, 0.0001) is invalid")),
     ("TaxelPadConfig(friction='abc')", lambda: TaxelPadConfig(friction="abc"), ValueError, q("TaxelPadConfig.friction='abc' is invalid")),
@@ -385,7 +385,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("configure_for_taxels(None)", lambda: configure_for_taxels(None), TypeError, q("configure_for_taxels: spec=None is invalid")),
     # --- tactile ---------------------------------------------------------------------------------------
     ("TactileReader(model, 'nopad')", lambda: tt.TactileReader(pad_model()[0], "nopad"), ValueError, q("TactileReader: pad='nopad' is not in the model; pads in this model: ['pad']")),
-    ("TactileReader(model, 'pad', 4, 4) on a 3x3 pad", lambda: tt.TactileReader(pad_model()[0], "pad", 4, 4), ValueError, q("TactileReader: pad='pad' has no touch sensor") + ".*shape \\(4, 4\\)"),
+    ("TactileReader(model, 'pad', 4, 4) on a 3x3 pad", lambda: tt.TactileReader(pad_model()[0], "pad", 4, 4), ValueError, q("TactileReader: pad='pad' has no touch or force sensor") + ".*shape \\(4, 4\\)"),
     ("TactileReader(model, 'pad', 0, 3)", lambda: tt.TactileReader(pad_model()[0], "pad", 0, 3), ValueError, q("TactileReader: rows=0 is invalid")),
     ("TactileReader(model, 'pad', 2.5, 3)", lambda: tt.TactileReader(pad_model()[0], "pad", 2.5, 3), ValueError, q("TactileReader: rows=2.5 is invalid")),
     ("TactileReader(model, 'pad', rows=2) (no cols)", lambda: tt.TactileReader(pad_model()[0], "pad", rows=2), ValueError, q("TactileReader: rows=2, cols=None are invalid")),
@@ -515,7 +515,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("HandConfig(palm_half='abc')", lambda: hand.HandConfig(palm_half="abc"), ValueError, q("HandConfig.palm_half='abc' is invalid")),
     ("HandConfig(joint_range=(1, 0))", lambda: hand.HandConfig(joint_range=(1, 0)), ValueError, q("HandConfig.joint_range=(1, 0) is invalid")),
     ("HandConfig(sensor=3)", lambda: hand.HandConfig(sensor=3), ValueError, q("HandConfig.sensor=3 is invalid")),
-    ("HandConfig(sensor={'design': 'gel'})", lambda: hand.HandConfig(sensor={"design": "gel"}), ValueError, q("sensor design='gel' is unknown: allowed: ['taxel_pad']")),
+    ("HandConfig(sensor={'design': 'gel'})", lambda: hand.HandConfig(sensor={"design": "gel"}), ValueError, q("sensor design='gel' is unknown: allowed: ['mesh_taxel_pad', 'no_sensor', 'tactile_sensor', 'taxel_pad', 'touch_grid', 'touch_site_pad']")),
     ("HandConfig(sensor={'design': ['x']})", lambda: hand.HandConfig(sensor={"design": ["x"]}), ValueError, q("sensor design=['x'] is unknown")),
     ("HandConfig(sensor={'rowz': 3})", lambda: hand.HandConfig(sensor={"rowz": 3}), ValueError, q("unknown fields ['rowz']")),
     ("HandConfig(fingers=())", lambda: hand.HandConfig(fingers=()), ValueError, q("HandConfig.fingers=() is invalid")),
@@ -538,6 +538,32 @@ CASES: list[Case] = [Case(*row) for row in [
     ("TactileFeatures(scale=True)", lambda: sensors.TactileFeatures(scale=True), ValueError, q("TactileFeatures.scale=True is invalid")),
     ("TaxelPad(config={})", lambda: sensors.TaxelPad(config={}), ValueError, q("TaxelPad.config={} is invalid")),
     ("sensor_from_dict({'design': 'gel'})", lambda: sensors.sensor_from_dict({"design": "gel"}), ValueError, q("sensor design='gel' is unknown")),
+    ("sensor_from_dict({'design': 'touch_grid', 'geom': 'mesh'}) (a taxel pad's field on a rigid grid)", lambda: sensors.sensor_from_dict({"design": "touch_grid", "geom": "mesh"}), ValueError, q("unknown fields ['geom']")),
+    ("sensor_from_dict({'design': 'touch_grid', 'rows': 0})", lambda: sensors.sensor_from_dict({"design": "touch_grid", "rows": 0}), ValueError, q("TouchGridPad.rows=0 is invalid")),
+    ("sensor_from_dict({'design': 'tactile_sensor', 'pitch': -1})", lambda: sensors.sensor_from_dict({"design": "tactile_sensor", "pitch": -1}), ValueError, q("NativeTactilePad.pitch=-1 is invalid")),
+    ("sweeps.expand({'grid': {'seed': 3}}) (not a list)", lambda: sweeps.expand({"grid": {"seed": 3}}), ValueError, q("sweep 'sweep': grid.seed=3 is invalid: allowed: a non-empty list")),
+    ("sweeps.expand({'grid': {'noise_scale': [-1.0]}})", lambda: sweeps.expand({"grid": {"noise_scale": [-1.0]}}), ValueError, q("sweep 'sweep': run touch_seed0: noise_scale=-1.0 is invalid")),
+    ("sweeps.expand({'train': {'n_envz': 3}})", lambda: sweeps.expand({"train": {"n_envz": 3}}), ValueError, q("train keys ['n_envz'] are invalid: allowed: the TrainConfig fields")),
+    ("sweeps.expand({'evaluate': {'trials': 0}})", lambda: sweeps.expand({"evaluate": {"trials": 0}}), ValueError, q("evaluate.trials=0 is invalid")),
+    ("sweeps.expand({'evaluate': {'noise_scales': 2}})", lambda: sweeps.expand({"evaluate": {"noise_scales": 2}}), ValueError, q("evaluate.noise_scales=2 is invalid")),
+    ("sweeps.expand({'evaluate': {'objects': ['cube']}})", lambda: sweeps.expand({"evaluate": {"objects": ["cube"]}}), ValueError, q("evaluate.objects=['cube'] is invalid")),
+    ("sweeps.expand({'evaluate': {'conditions': {'x': {'force_sigma': -1}}}})", lambda: sweeps.expand({"evaluate": {"conditions": {"x": {"force_sigma": -1}}}}), ValueError, q("evaluate.conditions.x: ")),
+    ("sweeps.run(sweep, root, backend='dask')", lambda: sweeps.run(sweeps.expand({}), "unused", backend="dask"), ValueError, q("run: backend='dask' is invalid")),
+    ("sensor_from_dict({'design': 'touch_grid', 'view_height': 0})", lambda: sensors.sensor_from_dict({"design": "touch_grid", "view_height": 0}), ValueError, q("TouchGridPad.view_height=0 is invalid")),
+    ("fidelity.press(pad, 1, timestep=0)", lambda: fidelity.press(sensors.TaxelPad(), 1, timestep=0), ValueError, q("press: timestep=0 is invalid")),
+    ("sweeps.expand({'evaluate': {'conditions': {'clean': {}}}}) (the built-in name)", lambda: sweeps.expand({"evaluate": {"conditions": {"clean": {}}}}), ValueError, q("evaluate.conditions.clean is invalid")),
+    ("sweeps.expand({'evaluate': {'conditions': {'x': 0.2}}})", lambda: sweeps.expand({"evaluate": {"conditions": {"x": 0.2}}}), ValueError, q("evaluate.conditions.x: 0.2 is not a table of TactileNoise fields")),
+    ("NoSensor(width=0)", lambda: sensors.NoSensor(width=0), ValueError, q("NoSensor.width=0 is invalid")),
+    ("TaxelPadConfig(surface='cone')", lambda: TaxelPadConfig(surface="cone"), ValueError, q("TaxelPadConfig.surface='cone' is invalid")),
+    ("TaxelPadConfig(readout='pressure')", lambda: TaxelPadConfig(readout="pressure"), ValueError, q("TaxelPadConfig.readout='pressure' is invalid")),
+    ("TaxelPadConfig(surface='cylinder', surface_radius=0.005) (more than a quarter turn)", lambda: TaxelPadConfig(surface="cylinder", surface_radius=0.005), ValueError, q("TaxelPadConfig.surface_radius=0.005 is invalid")),
+    ("TaxelPadConfig(surface_radius=0)", lambda: TaxelPadConfig(surface_radius=0), ValueError, q("TaxelPadConfig.surface_radius=0 is invalid")),
+    ("taxel_cap_vertices(0)", lambda: pads.taxel_cap_vertices(0), ValueError, q("taxel_cap_vertices: size=0 is invalid")),
+    ("fidelity.press(pad, load=0)", lambda: fidelity.press(sensors.TaxelPad(), 0), ValueError, q("press: load=0 is invalid")),
+    ("fidelity.press(pad, 1, offset=(0,))", lambda: fidelity.press(sensors.TaxelPad(), 1, offset=(0,)), ValueError, q("press: offset=(0,) is invalid")),
+    ("fidelity.drag(pad, 1, distance=0.5) (off the rig)", lambda: fidelity.drag(sensors.TaxelPad(), 1, distance=0.5), ValueError, q("drag: distance=0.5 is invalid")),
+    ("fidelity.rig_spec(pad, indenter_mass=0)", lambda: fidelity.rig_spec(sensors.TaxelPad(), indenter_mass=0), ValueError, q("rig_spec: indenter_mass=0 is invalid")),
+    ("winkler_patch_radius(1, stiffness=0, pitch=0.004)", lambda: fidelity.winkler_patch_radius(1, 0, 0.004), ValueError, q("winkler_patch_radius: stiffness=0 is invalid")),
     ("register_sensor('')", lambda: sensors.register_sensor("")(type("X", (), {})), ValueError, q("register_sensor: name='' is invalid")),
     ("register_sensor('x')(a function)", lambda: sensors.register_sensor("x")(len), TypeError, q("register_sensor('x') decorates") + ".*allowed: a class"),
     ("PhaseSchedule(probe=-1)", lambda: schedule.PhaseSchedule(probe=-1), ValueError, q("probe_steps=-1 is invalid")),
@@ -631,6 +657,8 @@ CASES: list[Case] = [Case(*row) for row in [
     ("decoder_baseline(True, n_fit=20, n_eval=0)", lambda: information.decoder_baseline(True, n_fit=20, n_eval=0), ValueError, q("decoder_baseline: n_eval=0 is invalid")),
     ("decoder_baseline(True, model='svm')", lambda: information.decoder_baseline(True, model="svm"), ValueError, q("decoder_baseline: model='svm' is invalid: allowed: one of ['knn', 'ridge']")),
     ("decoder_baseline('yes')", lambda: information.decoder_baseline("yes"), ValueError, q("decoder_baseline: touch='yes' is invalid")),
+    ("results.baseline_row('median')", lambda: __import__("tactile_tutorial.results", fromlist=["x"]).baseline_row("median", 1), ValueError, q("baseline_row: label='median' is invalid: allowed: one of ['trust the estimate (scripted floor)'")),
+    ("GraspPhysics.step(0) (silently one substep before)", lambda: env().physics.step(0), ValueError, q("GraspPhysics.step: n=0 is invalid: allowed: an integer >= 1")),
     ("decoder_baseline(True, n_fit=10**7)", lambda: information.decoder_baseline(True, n_fit=10**7), ValueError, q("decoder_baseline: n_fit=10000000 is invalid: allowed: an integer >= 5 and <= 1,000,000")),
     ("decoder_baseline(True, seed=seeds.DECODER_FIT) (scored on its own fitting seeds)", lambda: information.decoder_baseline(True, n_fit=5, seed=seeds.DECODER_FIT), ValueError, q("decoder_baseline: seed=2000000 is invalid: allowed: evaluation seeds outside the fitting range")),
     ("TrainConfig(seed=1000) (training seeds would leave their range)", lambda: TrainConfig(seed=1000), ValueError, q("TrainConfig.seed=1000 is invalid: allowed: an integer >= 0 and <= 999")),
@@ -652,6 +680,9 @@ CASES: list[Case] = [Case(*row) for row in [
     # --- the CLI (argparse and the library's own checks; cli.py is not edited here) --------------------
     ("cli: train --touch maybe", lambda: cli("train", "--touch", "maybe", "--out", "run"), SystemExit, q("--touch 'maybe' is invalid: allowed: on, off")),
     ("cli: train without --touch", lambda: cli("train", "--out", "run"), SystemExit, q("the following arguments are required: --touch")),
+    ("cli: sweep missing.toml", lambda: cli("sweep", "missing.toml"), SystemExit, q("sweep file 'missing.toml' does not exist")),
+    ("cli: sweep FILE --backend spark", lambda: cli("sweep", "sweeps/tiny.toml", "--backend", "spark"), SystemExit, q("argument --backend: invalid choice: 'spark'")),
+    ("cli: sweep FILE --jobs 0", lambda: cli("sweep", "sweeps/tiny.toml", "--jobs", "0"), SystemExit, q("argument --jobs: '0' is invalid: allowed: an integer >= 1")),
     ("cli: train --seed -1", lambda: cli(*TRAIN, "--seed", "-1"), SystemExit, q("argument --seed: '-1' is invalid: allowed: an integer >= 0")),
     ("cli: train --seed 1.5", lambda: cli(*TRAIN, "--seed", "1.5"), SystemExit, q("argument --seed: invalid int value: '1.5'")),
     ("cli: train --steps 0", lambda: cli(*TRAIN, "--steps", "0"), SystemExit, q("argument --steps: '0' is invalid")),

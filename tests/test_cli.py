@@ -61,6 +61,11 @@ def test_results_evaluates_runs_writes_model_cards_and_the_table(tmp_path):
     again = json.loads((tmp_path / "results.json").read_text())
     assert again["arms"] == results["arms"] and again["baselines"] == results["baselines"]
     assert again["test"] == results["test"]
+    # without --test-trials, results keeps each card's one test evaluation of the same checkpoint
+    main(["results", "--out", str(tmp_path), "--trials", "2", "--decoder-fit", "20", "--jobs", "1"])
+    kept = json.loads((tmp_path / "touch_seed0" / "model_card.json").read_text())
+    assert kept["test"]["outcomes"] == card["test"]["outcomes"]
+    assert json.loads((tmp_path / "results.json").read_text())["test"]["arms"] == results["test"]["arms"]
     # --tabulate rewrites both tables from the cards (and the last run's times), evaluating nothing
     table = (tmp_path / "results.md").read_text()
     main(["results", "--out", str(tmp_path), "--tabulate"])
@@ -234,7 +239,7 @@ TRAIN = ["train", "--touch", "on", "--out", "x"]
     (["reproduce", "--jobs", "0"], ["argument --jobs: '0' is invalid: allowed: an integer >= 1"]),
     (["results", "--jobs", "0"], ["argument --jobs: '0' is invalid"]),
     (["results", "--decoder-fit", "4"], ["argument --decoder-fit: '4' is invalid: allowed: an integer in [5, "]),
-    (["results", "--test-trials", "-1"], ["argument --test-trials: '-1' is invalid: allowed: an integer >= 0"]),
+    (["results", "--test-trials", "-1"], ["argument --test-trials: '-1' is invalid: allowed: an integer in [0, 1000000]"]),
     (["results", "--trials", "50001"], ["argument --trials: '50001' is invalid: allowed: an integer in [1, 50000]"]),
     (["reproduce", "--decoder-fit", "0"], ["argument --decoder-fit: '0' is invalid"]),
     (["reproduce", "--seeds", "0", "1.5"], ["argument --seeds: invalid int value: '1.5'"]),
@@ -317,6 +322,7 @@ def test_reproduce_trains_every_arm_and_seed_then_passes_its_options_to_results(
     no_touch = [cmd for cmd in started if cmd[cmd.index("--touch") + 1] == "off"]
     assert all(json.loads(cmd[cmd.index("--train-kwargs") + 1]) == training.ARM_TUNING[False] for cmd in no_touch)
     assert (seen["trials"], seen["decoder_fit"], seen["jobs"], seen["out"]) == (7, 30, 1, str(out))
+    assert seen["test_trials"] == 500   # a new set of runs gets its one test evaluation
     assert seen["train_time"] >= 0
     # every command reproduce gives a training process is one the train parser accepts
     for cmd in started:

@@ -12,8 +12,8 @@ import pytest
 
 import tactile_tutorial  # noqa: F401  (first: it picks the OpenGL backend before mujoco is used)
 from tactile_tutorial.constraints import solref_to_bk
-from tactile_tutorial.exercises import (affinity, friction, hand, ppo, reward, setup, slide_joint, stats,
-                                        taxel_array)
+from tactile_tutorial.exercises import (affinity, friction, hand, ppo, reward, sensor_designs, setup, slide_joint,
+                                        stats, taxel_array)
 from tactile_tutorial.objects import VOLUMES
 
 
@@ -286,6 +286,12 @@ def _reward_reference(forces, beta=1.0):
     return reward.contact_term_reference(forces, beta)
 
 
+PATCH_WRONG = {
+    "Hertz's cube root": lambda F, k, p, R: (3 * F * R / (4 * k / p**2)) ** (1 / 3),
+    "the stiffness as the modulus": lambda F, k, p, R: (4 * R * F / (math.pi * k)) ** 0.25,
+    "a square root": lambda F, k, p, R: (4 * R * F / (math.pi * k / p**2)) ** 0.5,
+    "the sink depth, not the radius": lambda F, k, p, R: math.sqrt(F / (math.pi * k / p**2 * R)),
+}
 CHECKERS = {
     "setup": (setup.check_total_touch_force, setup.total_touch_force_solution, SETUP_WRONG),
     "slide_joint": (slide_joint.check_predict_a1, slide_joint.predict_a1_solution, SLIDE_WRONG),
@@ -296,6 +302,7 @@ CHECKERS = {
     "reward": (reward.check_contact_term, _reward_reference, REWARD_WRONG),
     "ppo": (ppo.check_clipped_surrogate, ppo.clipped_surrogate_reference, PPO_WRONG),
     "stats": (stats.check_wilson_interval, stats.wilson_interval_reference, STATS_WRONG),
+    "sensor_designs": (sensor_designs.check_patch_radius, sensor_designs.patch_radius_reference, PATCH_WRONG),
 }
 BROKEN = {"raises": _raises, "returns None": _returns_none, "returns text": _returns_text,
           "returns an empty tuple": _returns_empty, "returns words": _returns_words, "returns NaN": _returns_nan}

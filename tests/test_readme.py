@@ -50,3 +50,9 @@ def test_the_test_table_sentence_is_the_shipped_results():
                 f"(McNemar p = {test['paired']['p_exact']:.2g}), a difference of "
                 f"{100 * test['paired']['difference'][0]:+.1f} to {100 * test['paired']['difference'][1]:+.1f} points")
     assert expected in README, expected
+
+
+def test_the_bad_input_count_is_the_documents():
+    doc = (Path(__file__).parents[1] / "docs" / "bad_inputs.md").read_text()
+    tried = re.search(r"\*\*Totals\*\* \(library and CLI\): (\d+) tried", doc).group(1)
+    assert f"lists the {tried} bad inputs tried" in README

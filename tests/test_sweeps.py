@@ -1,0 +1,138 @@
+"""Sweeps (issue 14): a grid file expands to runs, the local backend trains them (a killed sweep resumes, a
+finished run is skipped), the Ray backend on a real local Ray instance gives the same run folders, and
+``evaluate`` writes the tables from whatever has finished."""
+import json
+import os
+import shutil
+from pathlib import Path
+
+os.environ.setdefault("TACTILE_TUTORIAL_FAST", "1")
+
+import tactile_tutorial  # noqa: E402, F401
+import pytest  # noqa: E402
+
+from tactile_tutorial import runs, seeds, sweeps  # noqa: E402
+from tactile_tutorial.cli import main  # noqa: E402
+
+ROOT = Path(__file__).parents[1]
+TINY = ROOT / "sweeps" / "tiny.toml"
+
+
+def test_the_grid_expands_to_one_named_run_per_point_with_the_arms_tuning():
+    sweep = sweeps.expand({"steps": 8192, "grid": {"touch": [True, False], "seed": [0, 1], "noise_scale": [0.5, 2.0],
+                                                   "train_noise_scale": [1.0]},
+                           "env": {"probe_steps": 11}, "train": {"n_validation": 5}}, name="t")
+    assert len(sweep.runs) == 8
+    names = [s.name for s in sweep.runs]
+    assert len(set(names)) == 8 and "touch_seed1_noise_scale2.0" in names and "no_touch_seed0_noise_scale0.5" in names
+    spec = next(s for s in sweep.runs if s.name == "no_touch_seed1_noise_scale2.0")
+    config = spec.config()
+    assert config.env_kwargs == {"probe_steps": 11, "noise_scale": 2.0}       # env argument -> env_kwargs
+    assert config.train_noise_scale == 1.0 and config.n_validation == 5       # TrainConfig field -> the config
+    assert config.normalize_observation is True                               # the no-touch arm's own tuning
+    assert config.total_steps == 8192 and not config.touch and config.seed == 1
+
+
+@pytest.mark.parametrize("config, message", [
+    ({"grid": {"seed": 3}}, "grid.seed=3 is invalid: allowed: a non-empty list"),
+    ({"grid": {"touch": ["yes"]}}, "grid.touch value 'yes' is invalid"),
+    ({"grid": {"noise_scale": [-1.0]}}, "run touch_seed0: "),
+    ({"grid": {"probe_stepz": [3]}}, "run touch_seed0: "),
+    ({"train": {"n_envz": 3}}, "train keys ['n_envz'] are invalid: allowed: the TrainConfig fields"),
+    ({"steps": 0}, "steps=0 is invalid"),
+    ({"seeds": [1]}, "unknown keys ['seeds']"),
+    ({"grid": {"seed": [0, 0]}}, "two runs would share the folder"),
+])
+def test_a_bad_sweep_is_refused_naming_the_key(config, message):
+    with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        sweeps.expand(config, name="bad")
+
+
+def test_a_bad_sweep_file_is_refused_by_the_cli(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("steps = [\n")
+    with pytest.raises(SystemExit, match="is not valid TOML"):
+        main(["sweep", str(bad), "--out", str(tmp_path / "out")])
+    with pytest.raises(SystemExit, match="does not exist"):
+        main(["sweep", str(tmp_path / "missing.toml")])
+    with pytest.raises(SystemExit, match="no finished runs"):
+        main(["sweep", str(TINY), "--out", str(tmp_path / "empty"), "--evaluate"])
+
+
+def outcomes_of(folder: Path) -> dict:
+    """What a run folder's training produced that must not depend on where it ran."""
+    out = {}
+    for run in sorted(p for p in folder.iterdir() if (p / runs.STATE).exists()):
+        card = json.loads((run / runs.MODEL_CARD).read_text())
+        out[run.name] = {"validation": (run / runs.VALIDATION).read_text(), "best_step": card["best_step"],
+                         "steps": card["steps"], "config": card["config"]}
+    return out
+
+
+@pytest.fixture(scope="module")
+def local_sweep(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sweep") / "tiny"
+    lines = []
+    summaries = sweeps.run(sweeps.load(TINY), root, backend="local", jobs=2, log=lines.append)
+    return root, summaries, lines
+
+
+def test_the_local_backend_trains_every_run_with_a_model_card_and_a_progress_line(local_sweep):
+    root, summaries, lines = local_sweep
+    sweep = sweeps.load(TINY)
+    assert [s["name"] for s in summaries] == [s.name for s in sweep.runs] == ["touch_seed0", "no_touch_seed0"]
+    assert len(lines) == 2 and all("steps/s" in line and "best validation" in line for line in lines)
+    assert lines[-1].startswith("[" + "#" * 20 + "] 2/2")
+    for spec in sweep.runs:
+        assert sweeps.finished(spec, root)
+        card = json.loads((root / spec.name / runs.MODEL_CARD).read_text())
+        assert card["steps"] >= 4096 and card["sha256"] and card["command"].startswith("python -m tactile_tutorial train")
+
+
+def test_a_finished_sweep_is_skipped_and_a_killed_one_resumes(local_sweep, tmp_path):
+    root, _, _ = local_sweep
+    sweep = sweeps.load(TINY)
+    again = sweeps.run(sweep, root, backend="local", jobs=1, log=lambda line: None)
+    assert all(s["this_call_s"] < 5 for s in again)                      # nothing trained again
+    copy = tmp_path / "tiny"
+    shutil.copytree(root, copy)
+    (copy / "no_touch_seed0" / runs.MODEL_CARD).unlink()                 # killed before its card landed
+    shutil.rmtree(copy / "touch_seed0")                                  # killed before it started
+    assert [sweeps.finished(s, copy) for s in sweep.runs] == [False, False]
+    sweeps.run(sweep, copy, backend="local", jobs=1, log=lambda line: None)
+    assert outcomes_of(copy) == outcomes_of(root)                        # the same runs, bit for bit
+
+
+def test_evaluate_writes_the_tables_from_what_has_finished(local_sweep, tmp_path):
+    root, _, _ = local_sweep
+    partial = tmp_path / "partial"
+    shutil.copytree(root, partial)
+    shutil.rmtree(partial / "no_touch_seed0")
+    results = sweeps.evaluate(sweeps.load(TINY), partial, jobs=1, log=lambda line: None)
+    assert results["missing"] == ["no_touch_seed0"] and results["advantage"] == {}
+    full = sweeps.evaluate(sweeps.load(TINY), root, jobs=2, log=lambda line: None)
+    on_disk = json.loads((root / runs.RESULTS_JSON).read_text())
+    assert on_disk["curves"] == json.loads(json.dumps(full["curves"]))
+    assert full["seeds"] == seeds.describe(seeds.SWEEP, 4)
+    for arm in ("touch", "no_touch"):
+        for level in ("1.0", "2.0"):
+            cell = full["curves"][arm]["all"]["clean"][level]
+            assert cell["n"] == 2 * 4 and cell["low"] <= cell["success"] <= cell["high"]
+    assert set(full["advantage"]["all"]) == {"1.0", "2.0"}
+    assert "| touch | all | clean |" in (root / runs.RESULTS_MD).read_text()
+
+
+def test_the_ray_backend_on_a_local_ray_instance_gives_the_local_backends_runs(local_sweep, tmp_path):
+    ray = pytest.importorskip("ray")
+    root, _, _ = local_sweep
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        lines = []
+        sweeps.run(sweeps.load(TINY), tmp_path / "tiny", backend="ray", log=lines.append)
+        assert len(lines) == 2
+        assert outcomes_of(tmp_path / "tiny") == outcomes_of(root)
+        returned = tmp_path / "returned"
+        sweeps.run(sweeps.load(TINY), returned, backend="ray", return_folders=True, log=lambda line: None)
+        assert outcomes_of(returned) == outcomes_of(root)
+    finally:
+        ray.shutdown()
