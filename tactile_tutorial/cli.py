@@ -4,6 +4,7 @@
     python -m tactile_tutorial evaluate runs/touch_seed0 --trials 100
     python -m tactile_tutorial reproduce --seeds 0 1 2 --steps 250000 --out assets/checkpoints
     python -m tactile_tutorial results --out assets/checkpoints     (re-evaluate and re-tabulate only)
+    python -m tactile_tutorial sweep sweeps/noise.toml [--backend ray --address auto] [--evaluate]
 
 ``train`` has one flag per ``TrainConfig`` field (``--n-envs 4``, ``--net-arch 64 64``, ``--objects column
 sphere``, ``--normalize-observation`` / ``--no-normalize-observation``), each documented by the field's own
@@ -11,10 +12,12 @@ docstring (``train --help``); ``--env-kwargs`` takes ``TactileGraspEnv`` argumen
 (``HandConfig`` fields) and a ``reward`` (term scales by name) included. ``evaluate`` reads the arm and the
 env arguments from the run's ``state.json``.
 
-``reproduce`` trains every arm and seed (two processes at a time: one per core), evaluates each best
+``reproduce`` trains every arm and seed (a sweep over its own grid, ``sweeps.run``: two processes at a time, one
+per core; finished runs are kept, interrupted ones resumed), evaluates each best
 checkpoint on 100 seeded trials per object (the paper-style table) and on 500 per object of the test seeds
 (``seeds.TEST``, never tuned on), writes a model card beside each checkpoint, and writes the comparison
-tables (``results.json``, ``results.md``) into ``--out``.
+tables (``results.json``, ``results.md``) into ``--out``. ``sweep`` trains and evaluates any grid of runs
+(``tactile_tutorial.sweeps``).
 """
 from __future__ import annotations
 
@@ -25,8 +28,6 @@ import inspect
 import json
 import math
 import re
-import subprocess
-import sys
 import time
 import typing
 from pathlib import Path
@@ -38,7 +39,7 @@ from tactile_tutorial.parallel import map_tasks, one_thread
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.results import (BASELINES, SET_BY_FLAGS, TEST_BASELINES, baseline_row, evaluate_run,
                                       write_results)
-from tactile_tutorial.training import ARM_TUNING, TrainConfig
+from tactile_tutorial.training import TrainConfig
 
 PROG = "python -m tactile_tutorial"
 
@@ -387,52 +388,30 @@ REPRODUCE_TEST_TRIALS = 500  # test-seed trials per object that reproduce scores
 
 
 def cmd_reproduce(args) -> None:
+    """The shipped experiment as a sweep over its own grid (both arms x ``--seeds``, ``sweeps.run`` on the local
+    backend), then ``results``. Finished runs are kept (``--overwrite`` retrains them), interrupted ones resume."""
+    from tactile_tutorial import sweeps
+
     duplicates = sorted({s for s in args.seeds if args.seeds.count(s) > 1})
     if duplicates:
         _fail(f"--seeds {' '.join(map(str, args.seeds))} is invalid: seeds {duplicates} repeat (each seed trains "
               "one run folder per arm)")
-    for touch in (True, False):  # a bad --steps fails here, not in every training process
-        try:
-            TrainConfig(touch=touch, seed=args.seeds[0], total_steps=args.steps, **ARM_TUNING[touch])
-        except ValueError as exc:
-            _fail(f"--steps: {exc}")
-    if args.test_trials is None:
-        args.test_trials = REPRODUCE_TEST_TRIALS  # a new set of runs: its one evaluation on the test seeds
+    try:   # a bad --steps fails here, naming the flag, not in every training process
+        sweep = sweeps.expand({"steps": args.steps, "grid": {"touch": [True, False], "seed": list(args.seeds)}},
+                              name="reproduce")
+    except ValueError as exc:
+        _fail(f"--steps: {exc}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [(touch, seed) for seed in args.seeds for touch in (True, False)]
+    if args.overwrite:
+        for spec in sweep.runs:
+            runs.clear_run(out / spec.name)
+    trained = [spec.name for spec in sweep.runs if not sweeps.finished(spec, out)]
+    if args.test_trials is None:   # a new set of runs gets its one evaluation on the test seeds; kept runs keep theirs
+        args.test_trials = REPRODUCE_TEST_TRIALS if trained else 0
+    print(f"reproduce: {len(sweep.runs)} runs in {out}, {len(trained)} to train ({args.jobs} at a time)", flush=True)
     started = time.time()
-    running: list[tuple[tuple, subprocess.Popen, object]] = []
-    codes: dict[tuple, int] = {}
-
-    def reap() -> None:
-        for job, process, log in list(running):
-            if process.poll() is not None:
-                codes[job] = process.returncode
-                log.close()
-                running.remove((job, process, log))
-
-    for touch, seed in jobs:
-        run_dir = out / runs.run_name(touch, seed)
-        cmd = [sys.executable, "-m", "tactile_tutorial", "train", "--touch", "on" if touch else "off",
-               "--seed", str(seed), "--steps", str(args.steps), "--out", str(run_dir), "--no-progress"]
-        if ARM_TUNING[touch]:
-            cmd += ["--train-kwargs", json.dumps(ARM_TUNING[touch])]
-        if args.overwrite:
-            cmd.append("--overwrite")
-        while len(running) >= args.jobs:
-            time.sleep(1)
-            reap()
-        print("started:", " ".join(cmd[1:]), flush=True)
-        log = open(out / f"{run_dir.name}.log", "w")
-        running.append(((touch, seed), subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), log))
-    for _, process, _ in running:
-        process.wait()
-    reap()
-    failed = [runs.run_name(*job) for job in jobs
-              if codes.get(job) != 0 or not (out / runs.run_name(*job) / runs.STATE).exists()]
-    if failed:
-        _fail(f"training failed for {failed}; see their .log files in {out}")
+    sweeps.run(sweep, out, backend="local", jobs=args.jobs, log=lambda line: print(line, flush=True))
     args.train_time = time.time() - started
     cmd_results(args)
 
@@ -572,7 +551,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=_int_at_least(1), default=fields["total_steps"][1],
                    help=f"environment steps per run (default: {fields['total_steps'][1]})")
     p.add_argument("--overwrite", action="store_true", help="retrain runs whose folders hold finished or shipped "
-                   "runs (without it those are refused; interrupted runs are resumed)")
+                   "runs (without it those are kept and only evaluated; interrupted runs are resumed)")
     p.set_defaults(func=cmd_reproduce)
     p = sub.add_parser("results", parents=[results_options],
                        help="evaluate every run in a folder, with baselines; write the table")

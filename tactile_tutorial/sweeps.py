@@ -170,7 +170,14 @@ def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None =
     run = Path(root) / spec.name
     started = time.time()
     if not finished(spec, root):
-        training.train(spec.config(), run, progress_bar=False)
+        import contextlib
+
+        # what training prints (warnings, SB3's messages) goes to <root>/<name>.log, beside the run folder
+        with open(Path(root) / f"{spec.name}.log", "a") as log, contextlib.redirect_stdout(log), \
+                contextlib.redirect_stderr(log):
+            print(f"training {spec.name}: {results_command(spec, command_root or root)}", flush=True)
+            training.train(spec.config(), run, progress_bar=False)
+            print(f"trained {run}", flush=True)
         card = training_card(run, Path(command_root) / spec.name if command_root else None)
         runs.atomic_write_text(run / runs.MODEL_CARD, json.dumps(card, indent=1))
     card = json.loads((run / runs.MODEL_CARD).read_text())
@@ -178,6 +185,13 @@ def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None =
             "steps_per_s": card["steps"] / max(card["wall_time_s"], 1e-9),
             "best_validation": card["best_validation_success"], "wall_time_s": card["wall_time_s"],
             "this_call_s": round(time.time() - started, 1)}
+
+
+def results_command(spec: RunSpec, root: str | Path) -> str:
+    """The ``train`` command line that trains ``spec`` into ``root/<name>`` (for its log)."""
+    from tactile_tutorial.results import train_command
+
+    return train_command(spec.config().to_json(), Path(root) / spec.name)
 
 
 def _train_returning_folder(spec: RunSpec, root: str) -> tuple[dict, bytes]:

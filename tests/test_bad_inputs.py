@@ -147,18 +147,18 @@ class CliExit(SystemExit):
 
 
 def cli(*argv):
-    """``tactile_tutorial.cli.main(argv)`` in a scratch folder, with training and subprocesses refused (a case
+    """``tactile_tutorial.cli.main(argv)`` in a scratch folder, with training (in-process and sweeps') refused (a case
     that got that far would count as accepted); a refusal re-raised as ``CliExit`` carrying the message."""
     from unittest import mock
 
-    from tactile_tutorial import cli as cli_module, training
+    from tactile_tutorial import cli as cli_module, sweeps as sweeps_module, training
 
     def refuse(*args, **kwargs):
         raise AssertionError("the command was accepted: it would have trained")
 
     err = io.StringIO()
     with tempfile.TemporaryDirectory() as scratch, contextlib.chdir(scratch), \
-            mock.patch.object(training, "train", refuse), mock.patch.object(cli_module.subprocess, "Popen", refuse), \
+            mock.patch.object(training, "train", refuse), mock.patch.object(sweeps_module, "train_one", refuse), \
             contextlib.redirect_stderr(err):
         try:
             cli_module.main([a.replace("{scratch}", scratch) for a in argv])

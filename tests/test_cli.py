@@ -5,7 +5,7 @@ import shlex
 import pytest
 
 import tactile_tutorial.training as training
-from tactile_tutorial import cli
+from tactile_tutorial import cli, runs
 from tactile_tutorial.cli import FIELD_FLAGS, build_parser, command_parsers, field_docstrings, main
 from tactile_tutorial.results import SET_BY_FLAGS, train_command
 from tactile_tutorial.training import TrainConfig, train
@@ -295,36 +295,41 @@ def test_reproduce_accepts_every_option_of_results():
 
 
 def test_reproduce_trains_every_arm_and_seed_then_passes_its_options_to_results(tmp_path, monkeypatch):
-    started, seen = [], {}
+    """reproduce is a sweep over its own grid: both arms x --seeds, each with its arm's tuning, then results."""
+    from tactile_tutorial import sweeps
 
-    class FakeTraining:
-        """A training process that succeeds at once and leaves a best checkpoint."""
+    trained, seen = [], {}
 
-        def __init__(self, cmd, stdout=None, stderr=None):
-            out = cmd[cmd.index("--out") + 1]
-            started.append(cmd)
-            (tmp_path / "checkpoints" / out.rsplit("/", 1)[1]).mkdir()
-            (tmp_path / "checkpoints" / out.rsplit("/", 1)[1] / "state.json").write_text("{}")
-            self.returncode = 0
+    def fake_train_one(spec, root, command_root=None):
+        trained.append(spec)
+        return {"name": spec.name, "arm": runs.arm_name(spec.touch), "seed": spec.seed, "steps": spec.steps,
+                "steps_per_s": 1.0, "best_validation": 0.5, "wall_time_s": 1.0, "this_call_s": 0.0}
 
-        def poll(self):
-            return self.returncode
-
-        def wait(self):
-            return self.returncode
-
-    monkeypatch.setattr(cli.subprocess, "Popen", FakeTraining)
+    monkeypatch.setattr(sweeps, "train_one", fake_train_one)
     monkeypatch.setattr(cli, "cmd_results", lambda args: seen.update(vars(args)))
     out = tmp_path / "checkpoints"
     main(["reproduce", "--seeds", "0", "1", "--steps", "2048", "--trials", "7", "--decoder-fit", "30",
           "--jobs", "1", "--out", str(out)])
-    assert len(started) == 4 and all("--no-progress" in cmd for cmd in started)
-    no_touch = [cmd for cmd in started if cmd[cmd.index("--touch") + 1] == "off"]
-    assert all(json.loads(cmd[cmd.index("--train-kwargs") + 1]) == training.ARM_TUNING[False] for cmd in no_touch)
+    assert sorted(s.name for s in trained) == ["no_touch_seed0", "no_touch_seed1", "touch_seed0", "touch_seed1"]
+    for spec in trained:
+        config = spec.config()
+        assert config.total_steps == 2048
+        tuned = training.ARM_TUNING[spec.touch]
+        assert all(getattr(config, k) == v for k, v in tuned.items())           # each arm's own tuning
+        assert config.normalize_observation == (not spec.touch)
     assert (seen["trials"], seen["decoder_fit"], seen["jobs"], seen["out"]) == (7, 30, 1, str(out))
     assert seen["test_trials"] == 500   # a new set of runs gets its one test evaluation
     assert seen["train_time"] >= 0
-    # every command reproduce gives a training process is one the train parser accepts
-    for cmd in started:
-        args = build_parser().parse_args(cmd[3:])
-        assert cli.config_from_args(args).total_steps == 2048
+
+
+def test_reproduce_keeps_finished_runs_and_does_not_score_their_test_seeds_again(tmp_path, monkeypatch):
+    from tactile_tutorial import sweeps
+
+    trained, seen = [], {}
+    monkeypatch.setattr(sweeps, "finished", lambda spec, root: True)        # every run already there
+    monkeypatch.setattr(sweeps, "train_one", lambda spec, root, command_root=None: trained.append(spec) or {
+        "name": spec.name, "arm": runs.arm_name(spec.touch), "seed": spec.seed, "steps": spec.steps,
+        "steps_per_s": 1.0, "best_validation": 0.5, "wall_time_s": 1.0, "this_call_s": 0.0})
+    monkeypatch.setattr(cli, "cmd_results", lambda args: seen.update(vars(args)))
+    main(["reproduce", "--seeds", "0", "--jobs", "1", "--out", str(tmp_path)])
+    assert seen["test_trials"] == 0     # the kept runs keep their one test evaluation
