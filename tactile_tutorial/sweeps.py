@@ -194,14 +194,14 @@ def results_command(spec: RunSpec, root: str | Path) -> str:
     return train_command(spec.config().to_json(), Path(root) / spec.name)
 
 
-def _train_returning_folder(spec: RunSpec, root: str) -> tuple[dict, bytes]:
+def _train_returning_folder(spec: RunSpec, root: str, command_root: str) -> tuple[dict, bytes]:
     """A Ray task for clusters without a shared file system: train into a folder of the worker's own and send it
-    back as a tar archive; its card's command names the driver's ``root``. (The run cannot resume on the worker:
+    back as a tar archive; its card's command names the driver's folder. (The run cannot resume on the worker:
     an interrupted one starts again; a finished one is never sent, the driver skips it.)"""
     import tempfile
 
     with tempfile.TemporaryDirectory() as scratch:
-        summary = train_one(spec, scratch, command_root=root)
+        summary = train_one(spec, scratch, command_root=command_root)
         buffer = io.BytesIO()
         with tarfile.open(fileobj=buffer, mode="w:gz") as tar:
             tar.add(Path(scratch) / spec.name, arcname=spec.name)
@@ -223,6 +223,7 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
 
     check_choice("run: backend", backend, list(BACKENDS))
     check_number("run: jobs", jobs, low=1, integer=True)
+    named = str(root)                    # the model cards' commands name the folder as it was given
     root = Path(root).resolve()          # workers (Ray's on other machines too) must not depend on a cwd
     root.mkdir(parents=True, exist_ok=True)
     specs = list(sweep.runs)
@@ -235,7 +236,7 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
         else:
             todo.append(spec)
     if backend == "local":
-        for k, summary in completed([(train_one, (spec, str(root))) for spec in todo], jobs):
+        for k, summary in completed([(train_one, (spec, str(root), named)) for spec in todo], jobs):
             summaries[summary["name"]] = summary
             log(progress_line(summary, len(summaries), len(specs)))
     elif todo:
@@ -245,7 +246,7 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
         if not ray.is_initialized():
             ray.init(address=address, include_dashboard=False, log_to_driver=False)
         task = ray.remote(num_cpus=1)(_train_returning_folder if return_folders else train_one)
-        pending = {task.remote(spec, str(root)): spec for spec in todo}
+        pending = {task.remote(spec, str(root), named): spec for spec in todo}
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
             spec = pending.pop(ready[0])

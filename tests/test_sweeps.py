@@ -87,6 +87,7 @@ def test_the_local_backend_trains_every_run_with_a_model_card_and_a_progress_lin
         assert sweeps.finished(spec, root)
         card = json.loads((root / spec.name / runs.MODEL_CARD).read_text())
         assert card["steps"] >= 4096 and card["sha256"] and card["command"].startswith("python -m tactile_tutorial train")
+        assert f"--out {root / spec.name} " in card["command"] + " "          # the folder as the sweep was given it
 
 
 def test_a_finished_sweep_is_skipped_and_a_killed_one_resumes(local_sweep, tmp_path):
