@@ -347,9 +347,6 @@ def cmd_convert(args) -> None:
         print(f"converted {run}: {training.convert_run(run)}")
 
 
-
-
-
 def cmd_evaluate(args) -> None:
     from tactile_tutorial.evaluation import evaluate, load_policy, success_table
     from tactile_tutorial.grasp_env import TactileGraspEnv
@@ -406,13 +403,11 @@ def cmd_reproduce(args) -> None:
     if args.overwrite:
         for spec in sweep.runs:
             runs.clear_run(out / spec.name)
-    trained = [spec.name for spec in sweep.runs if not sweeps.finished(spec, out)]
-    if args.test_trials is None:   # a new set of runs gets its one evaluation on the test seeds; kept runs keep theirs
-        args.test_trials = REPRODUCE_TEST_TRIALS if trained else 0
-    print(f"reproduce: {len(sweep.runs)} runs in {out}, {len(trained)} to train ({args.jobs} at a time)", flush=True)
     started = time.time()
-    sweeps.run(sweep, out, backend="local", jobs=args.jobs, log=lambda line: print(line, flush=True))
+    summaries = sweeps.run(sweep, out, backend="local", jobs=args.jobs, log=lambda line: print(line, flush=True))
     args.train_time = time.time() - started
+    if args.test_trials is None:   # a new set of runs gets its one evaluation on the test seeds; kept runs keep theirs
+        args.test_trials = REPRODUCE_TEST_TRIALS if any(s["trained"] for s in summaries) else 0
     cmd_results(args)
 
 
@@ -465,9 +460,7 @@ def cmd_sweep(args) -> None:
     if args.evaluate:
         sweeps.evaluate(sweep, out, jobs=args.jobs)
         return
-    todo = [s.name for s in sweep.runs if not sweeps.finished(s, out)]
-    print(f"sweep {sweep.name}: {len(sweep.runs)} runs, {len(sweep.runs) - len(todo)} finished in {out}, "
-          f"{len(todo)} to train ({args.backend})", flush=True)
+    print(f"sweep {sweep.name}: {len(sweep.runs)} runs in {out} ({args.backend})", flush=True)
     sweeps.run(sweep, out, backend=args.backend, jobs=args.jobs, address=args.address,
                return_folders=args.return_folders, log=lambda line: print(line, flush=True))
 

@@ -79,12 +79,11 @@ def training_card(run_dir: Path, command_dir: Path | None = None) -> dict:
 def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES, test_trials: int = 0) -> dict:
     """Evaluate a run's best checkpoint on the paper-style seeds (``trials`` per object) and, if
     ``test_trials``, on the test seeds; write its model card; return it."""
-    state = runs.read_state(run_dir)
-    config = state["config"]
+    card = training_card(run_dir)
+    config = card["config"]
     env = TactileGraspEnv(object=list(objects), touch=config["touch"], **config["env_kwargs"])
-    checkpoint = runs.checkpoint_dir(run_dir, "best")
-    model = load_policy(checkpoint, env)
-    card = {**training_card(run_dir), "evaluation": evaluate_split(model, env, objects, trials, seeds.EVALUATION)}
+    model = load_policy(run_dir / card["checkpoint"], env)
+    card["evaluation"] = evaluate_split(model, env, objects, trials, seeds.EVALUATION)
     previous = json.loads((run_dir / runs.MODEL_CARD).read_text()) if (run_dir / runs.MODEL_CARD).exists() else {}
     if test_trials:
         card["test"] = evaluate_split(model, env, objects, test_trials, seeds.TEST)

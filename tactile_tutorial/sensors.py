@@ -143,6 +143,17 @@ class TouchSitePad(TaxelPad):
     config: TaxelPadConfig = field(default_factory=lambda: TaxelPadConfig(rows=3, cols=5, pitch=0.0045, mount="rigid"))
 
 
+def _rigid_plate(body: mujoco.MjsBody, name: str, pos, quat, footprint, thickness: float, rgba) -> mujoco.MjsBody:
+    """A pad body ``name`` under ``body`` holding one colliding box ``<name>_skin`` of ``footprint`` (width,
+    height) and ``thickness``, its outer face at the pad's z = thickness (where the taxel tips are on the taxel
+    pad), with the taxels' friction and contact softness: the rigid designs' fingertip."""
+    pad = body.add_body(name=name, pos=list(pos), quat=list(quat))
+    pad.add_geom(name=f"{name}_skin", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, thickness / 2],
+                 size=[*(np.array(footprint) / 2), thickness / 2], mass=0.002, condim=3,
+                 friction=[1.0, 0.005, 0.0001], solref=[0.004, 1.0], solimp=[0.9, 0.95, 0.001, 0.5, 2.0], rgba=rgba)
+    return pad
+
+
 @register_sensor("no_sensor")
 @dataclass(frozen=True)
 class NoSensor:
@@ -175,11 +186,7 @@ class NoSensor:
         return self.thickness / 2
 
     def build(self, spec: mujoco.MjSpec, body: mujoco.MjsBody, name: str, pos, quat) -> None:
-        pad = body.add_body(name=name, pos=list(pos), quat=list(quat))
-        pad.add_geom(name=f"{name}_skin", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, self.thickness / 2],
-                     size=[self.width / 2, self.height / 2, self.thickness / 2], mass=0.002, condim=3,
-                     friction=[1.0, 0.005, 0.0001], solref=[0.004, 1.0], solimp=[0.9, 0.95, 0.001, 0.5, 2.0],
-                     rgba=[0.5, 0.5, 0.55, 1])
+        _rigid_plate(body, name, pos, quat, self.footprint, self.thickness, rgba=[0.5, 0.5, 0.55, 1])
 
     def reader(self, model: mujoco.MjModel, name: str) -> "NoSensorReader":
         return NoSensorReader(model, name)
@@ -240,13 +247,7 @@ class _RigidGrid:
         return np.stack(np.meshgrid(xs, ys), axis=-1)
 
     def _plate(self, body: mujoco.MjsBody, name: str, pos, quat) -> mujoco.MjsBody:
-        pad = body.add_body(name=name, pos=list(pos), quat=list(quat))
-        # the plate's outer face is the pad's z = thickness (where the taxel tips are on the taxel pad)
-        pad.add_geom(name=f"{name}_skin", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, self.thickness / 2],
-                     size=[*(np.array(self.footprint) / 2), self.thickness / 2], mass=0.002, condim=3,
-                     friction=[1.0, 0.005, 0.0001], solref=[0.004, 1.0], solimp=[0.9, 0.95, 0.001, 0.5, 2.0],
-                     rgba=[0.85, 0.85, 0.9, 1])
-        return pad
+        return _rigid_plate(body, name, pos, quat, self.footprint, self.thickness, rgba=[0.85, 0.85, 0.9, 1])
 
 
 class _GridReader:

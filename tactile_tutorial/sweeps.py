@@ -180,11 +180,17 @@ def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None =
             print(f"trained {run}", flush=True)
         card = training_card(run, Path(command_root) / spec.name if command_root else None)
         runs.atomic_write_text(run / runs.MODEL_CARD, json.dumps(card, indent=1))
-    card = json.loads((run / runs.MODEL_CARD).read_text())
+        return summarize(spec, root, started, trained=True)
+    return summarize(spec, root, started, trained=False)
+
+
+def summarize(spec: RunSpec, root: str | Path, started: float, trained: bool) -> dict:
+    """A finished run's progress-line numbers, from its model card; ``trained``: whether this call trained it."""
+    card = json.loads((Path(root) / spec.name / runs.MODEL_CARD).read_text())
     return {"name": spec.name, "arm": card["arm"], "seed": spec.seed, "steps": card["steps"],
             "steps_per_s": card["steps"] / max(card["wall_time_s"], 1e-9),
             "best_validation": card["best_validation_success"], "wall_time_s": card["wall_time_s"],
-            "this_call_s": round(time.time() - started, 1)}
+            "this_call_s": round(time.time() - started, 1), "trained": trained}
 
 
 def results_command(spec: RunSpec, root: str | Path) -> str:
@@ -218,7 +224,8 @@ def progress_line(summary: dict, done: int, total: int) -> str:
 def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, address: str | None = None,
         return_folders: bool = False, log=print) -> list[dict]:
     """Train every run of ``sweep`` not yet finished in ``root`` (finished ones are skipped here, before anything
-    is sent anywhere); one progress line per run. Returns the summaries in the sweep's order."""
+    is sent anywhere); one progress line per run, "(finished before)" for those. Returns the summaries in the
+    sweep's order (``"trained"``: whether this call trained the run)."""
     from tactile_tutorial.parallel import completed
 
     check_choice("run: backend", backend, list(BACKENDS))
@@ -227,14 +234,13 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
     root = Path(root).resolve()          # workers (Ray's on other machines too) must not depend on a cwd
     root.mkdir(parents=True, exist_ok=True)
     specs = list(sweep.runs)
+    done = [finished(spec, root) for spec in specs]
+    todo = [spec for spec, ready in zip(specs, done) if not ready]
     summaries: dict[str, dict] = {}
-    todo = []
-    for spec in specs:
-        if finished(spec, root):
-            summaries[spec.name] = train_one(spec, root)      # reads the card: nothing trains
+    for spec, ready in zip(specs, done):
+        if ready:
+            summaries[spec.name] = summarize(spec, root, time.time(), trained=False)
             log(progress_line(summaries[spec.name], len(summaries), len(specs)) + " (finished before)")
-        else:
-            todo.append(spec)
     if backend == "local":
         for k, summary in completed([(train_one, (spec, str(root), named)) for spec in todo], jobs):
             summaries[summary["name"]] = summary

@@ -35,8 +35,7 @@ class TactileReader:
             check_number(f"TactileReader: {name}", value, low=1, integer=True)
         self.pad, self.rows, self.cols = pad, rows, cols
         # a touch readout is one number per taxel; a force readout three (shear x, shear y, axial) per taxel
-        self.readout = "touch" if _sensor_id(model, touch_sensor_name(pad, 0, 0)) >= 0 else "force"
-        name = touch_sensor_name if self.readout == "touch" else force_sensor_name
+        self.readout, name = _readout(model, pad)
         adr = []
         for i, j in np.ndindex(rows, cols):
             sid = _sensor_id(model, name(pad, i, j))
@@ -51,7 +50,7 @@ class TactileReader:
 
     @staticmethod
     def _infer_shape(model, pad):
-        name = touch_sensor_name if _sensor_id(model, touch_sensor_name(pad, 0, 0)) >= 0 else force_sensor_name
+        name = _readout(model, pad)[1]
         rows = cols = 0
         while _sensor_id(model, name(pad, rows, 0)) >= 0:
             rows += 1
@@ -82,6 +81,13 @@ class TactileReader:
 
 def _sensor_id(model: mujoco.MjModel, name: str) -> int:
     return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)
+
+
+def _readout(model: mujoco.MjModel, pad: str) -> tuple[str, object]:
+    """``("touch", touch_sensor_name)`` for a pad of touch sensors, else ``("force", force_sensor_name)``."""
+    if _sensor_id(model, touch_sensor_name(pad, 0, 0)) >= 0:
+        return "touch", touch_sensor_name
+    return "force", force_sensor_name
 
 
 def pad_names(model: mujoco.MjModel) -> list[str]:

@@ -303,7 +303,7 @@ def test_reproduce_trains_every_arm_and_seed_then_passes_its_options_to_results(
     def fake_train_one(spec, root, command_root=None):
         trained.append(spec)
         return {"name": spec.name, "arm": runs.arm_name(spec.touch), "seed": spec.seed, "steps": spec.steps,
-                "steps_per_s": 1.0, "best_validation": 0.5, "wall_time_s": 1.0, "this_call_s": 0.0}
+                "steps_per_s": 1.0, "best_validation": 0.5, "wall_time_s": 1.0, "this_call_s": 0.0, "trained": True}
 
     monkeypatch.setattr(sweeps, "train_one", fake_train_one)
     monkeypatch.setattr(cli, "cmd_results", lambda args: seen.update(vars(args)))
@@ -327,9 +327,11 @@ def test_reproduce_keeps_finished_runs_and_does_not_score_their_test_seeds_again
 
     trained, seen = [], {}
     monkeypatch.setattr(sweeps, "finished", lambda spec, root: True)        # every run already there
-    monkeypatch.setattr(sweeps, "train_one", lambda spec, root, command_root=None: trained.append(spec) or {
+    monkeypatch.setattr(sweeps, "train_one", lambda *args, **kwargs: trained.append(args))
+    monkeypatch.setattr(sweeps, "summarize", lambda spec, root, started, trained: {
         "name": spec.name, "arm": runs.arm_name(spec.touch), "seed": spec.seed, "steps": spec.steps,
-        "steps_per_s": 1.0, "best_validation": 0.5, "wall_time_s": 1.0, "this_call_s": 0.0})
+        "steps_per_s": 1.0, "best_validation": 0.5, "wall_time_s": 1.0, "this_call_s": 0.0, "trained": trained})
     monkeypatch.setattr(cli, "cmd_results", lambda args: seen.update(vars(args)))
     main(["reproduce", "--seeds", "0", "--jobs", "1", "--out", str(tmp_path)])
     assert seen["test_trials"] == 0     # the kept runs keep their one test evaluation
+    assert trained == []                # and nothing trains
