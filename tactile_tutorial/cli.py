@@ -452,13 +452,39 @@ def _previous_test_baselines(out: Path, cards: list[dict]) -> dict | None:
     return None
 
 
+SWEEP_FIGURE = "results.png"
+"""The figure ``sweep --evaluate`` draws for a sweep over noise levels (``plots.where_touch_pays``)."""
+
+
+def write_sweep_figure(results: dict, path: Path) -> None:
+    """``plots.where_touch_pays`` for a sweep's results, written atomically (a temporary file renamed)."""
+    import os
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from tactile_tutorial.plots import where_touch_pays
+
+    fig = where_touch_pays(results, title=f"Sweep {results['sweep']}: {len(results['runs'])} runs, "
+                                          f"{results['trials_per_object']} trials per object and level")
+    partial = path.with_name(path.name + ".partial.png")
+    fig.savefig(partial, dpi=110)
+    plt.close(fig)
+    os.replace(partial, path)
+
+
 def cmd_sweep(args) -> None:
     from tactile_tutorial import sweeps
 
     sweep = sweeps.load(args.file)
     out = Path(args.out) if args.out else Path("assets") / "sweeps" / Path(args.file).stem
     if args.evaluate:
-        sweeps.evaluate(sweep, out, jobs=args.jobs)
+        results = sweeps.evaluate(sweep, out, jobs=args.jobs)
+        if len(results["noise_scales"]) > 1 and results["advantage"]:
+            write_sweep_figure(results, out / SWEEP_FIGURE)
+            print(f"wrote {out / SWEEP_FIGURE}", flush=True)
         return
     print(f"sweep {sweep.name}: {len(sweep.runs)} runs in {out} ({args.backend})", flush=True)
     sweeps.run(sweep, out, backend=args.backend, jobs=args.jobs, address=args.address,

@@ -421,3 +421,83 @@ def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band:
     ax.set(xlabel="evaluation pose-noise scale (x the env's noise)", ylabel="success rate", ylim=(0, 1.02))
     ax.legend(fontsize=7)
     return ax
+
+
+BASELINE_STYLES = {"floor": ("trust the estimate (floor)", ":"), "oracle": ("oracle (ceiling)", "-"),
+                   "decoder_touch": ("decoder baseline, touch", "--"),
+                   "decoder_no_touch": ("decoder baseline, no touch", "-.")}
+
+
+def sweep_baselines(ax, results: dict, kinds=None, color: str = "0.45"):
+    """The baselines a sweep's ``evaluate`` scored at every level (``results["baselines"]``), grey lines."""
+    levels = [float(level) for level in results["noise_scales"]]
+    for kind, row in results.get("baselines", {}).items():
+        if kinds is not None and kind not in kinds:
+            continue
+        label, style = BASELINE_STYLES.get(kind, (kind, ":"))
+        x = [level for level in levels if str(level) in row]
+        ax.plot(x, [row[str(level)]["success"] for level in x], style, color=color, lw=1.1, label=label)
+    return ax
+
+
+def sweep_advantage(ax, results: dict, groups=None, paper: float | None = None):
+    """Touch minus no touch against the evaluation level, per training group, with its two-level bootstrap
+    interval (``results["advantage"]``); ``paper`` draws the paper's gap as a reference line. Returns ``ax``."""
+    levels = [float(level) for level in results["noise_scales"]]
+    names = [g for g in results["advantage"] if groups is None or g in groups]
+    width = 0.06 * (max(levels) - min(levels) or 1)
+    for k, group in enumerate(names):
+        row = results["advantage"][group]
+        x = [level for level in levels if str(level) in row]
+        shift = (k - (len(names) - 1) / 2) * width
+        y = [100 * row[str(level)]["difference"] for level in x]
+        low = [100 * row[str(level)]["low"] for level in x]
+        high = [100 * row[str(level)]["high"] for level in x]
+        ax.errorbar([v + shift for v in x], y, yerr=[[a - b for a, b in zip(y, low)], [b - a for a, b in zip(y, high)]],
+                    fmt="o-", ms=4, capsize=3, lw=1.2, label=f"trained at {group}" if group != "all" else "all runs")
+    ax.axhline(0, color="0.3", lw=0.8)
+    if paper is not None:
+        ax.axhline(100 * paper, color="C3", ls="--", lw=1, label=f"the paper's gap ({100 * paper:.1f} points)")
+    ax.set(xlabel="evaluation pose-noise scale (x the env's noise)", ylabel="touch - no touch (points)")
+    ax.legend(fontsize=7)
+    return ax
+
+
+def where_touch_pays(results: dict, paper: float | None = None, title: str | None = None):
+    """The noise sweep's figure: success against the evaluation noise per arm and training group, with Wilson
+    bands and the baselines (left), and the touch advantage with its interval per level (right). Returns the
+    figure."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    sweep_curves(axes[0], results, band=True)
+    sweep_baselines(axes[0], results, kinds=("floor", "oracle"))
+    axes[0].legend(fontsize=6.5, loc="lower left")
+    axes[0].set_title("Success: both arms, each trained at three noise levels")
+    sweep_advantage(axes[1], results, paper=paper)
+    axes[1].set_title("Where touch pays: the advantage, with 95 % intervals")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def condition_bars(ax, results: dict, level: str = "1.0", groups=None):
+    """Success under each tactile sensing condition (``results["conditions"]``) per touch-arm group at one
+    evaluation level, with Wilson intervals. Returns ``ax``."""
+    import numpy as np
+
+    by_group = results["curves"]["touch"]
+    names = [g for g in by_group if groups is None or g in groups]
+    labels = list(results["conditions"])
+    x = np.arange(len(labels))
+    width = 0.8 / max(len(names), 1)
+    for k, group in enumerate(names):
+        cells = [by_group[group].get(label, {}).get(level) for label in labels]
+        y = [c["success"] if c else np.nan for c in cells]
+        err = [[c["success"] - c["low"] if c else 0 for c in cells], [c["high"] - c["success"] if c else 0 for c in cells]]
+        ax.bar(x + (k - (len(names) - 1) / 2) * width, y, width, yerr=err, capsize=2, label=group)
+    ax.set_xticks(x, labels)
+    ax.set(ylabel="success rate", ylim=(0, 1.05), xlabel="tactile sensing condition at evaluation")
+    ax.legend(fontsize=7, loc="lower left")
+    return ax

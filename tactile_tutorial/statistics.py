@@ -138,6 +138,12 @@ def bootstrap_interval(outcomes, n_boot: int = 10_000, level: float = 0.95, seed
     b = None if paired_with is None else _outcome_matrix("paired_with", paired_with)
     if b is not None and b.shape[1] != a.shape[1]:
         raise ValueError(f"paired_with has {b.shape[1]} evaluation seeds, outcomes {a.shape[1]}: allowed: the same seeds")
+    return _two_level(a, b, n_boot, level, seed)
+
+
+def _two_level(a: np.ndarray, b: np.ndarray | None, n_boot: int, level: float, seed: int) -> tuple[float, float]:
+    """The percentile interval of mean(a) (minus mean(b)) over replicates that resample the evaluation seeds
+    (columns, jointly) and each array's runs (rows) apart."""
     rng = np.random.default_rng(seed)
     seeds = rng.integers(0, a.shape[1], (n_boot, a.shape[1]))
     runs_a = rng.integers(0, a.shape[0], (n_boot, a.shape[0]))
@@ -148,6 +154,24 @@ def bootstrap_interval(outcomes, n_boot: int = 10_000, level: float = 0.95, seed
     tail = (1 - level) / 2 * 100
     low, high = np.percentile(stats, [tail, 100 - tail])
     return float(low), float(high)
+
+
+def drop_difference_interval(clean_a, noisy_a, clean_b, noisy_b, n_boot: int = 10_000, level: float = 0.95,
+                             seed: int = 0) -> tuple[float, float]:
+    """Is policy group a more robust than group b? A two-level bootstrap interval for the difference of their
+    drops, ``(mean noisy_a - mean clean_a) - (mean noisy_b - mean clean_b)`` (positive: a loses less).
+
+    All four are (training runs, evaluation seeds) 0/1 arrays on the same seeds; each group's clean and noisy
+    outcomes come from the same runs. Each replicate resamples the evaluation seeds jointly (all four share
+    them) and each group's runs apart (its clean and noisy rows together)."""
+    check_number("n_boot", n_boot, low=100, integer=True)
+    check_number("level", level, low=0, low_open=True, high=0.999)
+    ca, na = _outcome_matrix("clean_a", clean_a), _outcome_matrix("noisy_a", noisy_a)
+    cb, nb = _outcome_matrix("clean_b", clean_b), _outcome_matrix("noisy_b", noisy_b)
+    if ca.shape != na.shape or cb.shape != nb.shape or ca.shape[1] != cb.shape[1]:
+        raise ValueError(f"clean_a {ca.shape}, noisy_a {na.shape}, clean_b {cb.shape} and noisy_b {nb.shape} are not "
+                         "paired: allowed: each group's two arrays of one shape, all on the same evaluation seeds")
+    return _two_level(na - ca, nb - cb, n_boot, level, seed)
 
 
 def paired_summary(outcomes_a, outcomes_b) -> dict:

@@ -7,16 +7,28 @@ A sweep is a small TOML file (``sweeps/noise.toml``)::
     touch = [true, false]
     seed = [0, 1, 2]
     noise_scale = [0.5, 1.0, 2.0]       # an env argument (TactileGraspEnv) or a TrainConfig field
+    [[also]]                            # further grids, each expanded like [grid] and added (optional)
+    touch = [true]
+    seed = [0]
+    tactile_noise = [{dead_fraction = 0.1}]
     [env]                               # fixed env arguments of every run
     [train]                             # fixed TrainConfig fields of every run
+    include = ["assets/checkpoints"]    # folders of finished runs that stand for grid points (optional)
     [evaluate]                          # what ``sweep --evaluate`` scores every finished run on
     noise_scales = [0.25, 0.5, 1.0, 2.0, 3.0]
     trials = 100
+    baselines = ["floor", "oracle"]     # scripted and decoder baselines at every level (optional)
+    compare = "noise_scale=1.0"         # the group every other group is contrasted with (optional)
+    [evaluate.conditions]               # tactile sensing conditions (TactileNoise), touch runs only (optional)
+    dead_30 = {dead_fraction = 0.3}
 
 ``expand`` turns it into ``RunSpec``s, each the existing ``training.train`` path with the arm's own tuning
 (``training.ARM_TUNING``) into ``<root>/<name>``. ``run`` trains what is not finished: a run whose folder holds a
 finished ``state.json`` and a model card naming its best checkpoint's sha256 is skipped, so a killed sweep
-resumes (an interrupted run resumes from its checkpoint). Backends:
+resumes (an interrupted run resumes from its checkpoint). A grid point whose run already exists elsewhere (the
+shipped runs are the 1x level of the noise sweep) is found in the ``include`` folders: a finished run there with
+the same config (env arguments at their defaults count as absent) stands for it and is not trained again
+(``locate``). Backends:
 
 - ``"local"`` (the default; needs nothing running): a process pool, one training process per core;
 - ``"ray"``: each run a Ray task with one CPU (``ray.init(address=...)``: ``"auto"`` or ``"HOST:PORT"`` joins
@@ -25,11 +37,14 @@ resumes (an interrupted run resumes from its checkpoint). Backends:
   each run folder back to the driver instead (as a tar archive), for clusters without one.
 
 Seeds: training and validation as every run (``seeds.TRAINING``, ``seeds.VALIDATION``); ``evaluate`` scores on
-``seeds.SWEEP`` (never used by a run, a design choice or another table).
+``seeds.SWEEP`` (never used by a run, a design choice or another table). Every evaluation's outcomes are kept in
+``<root>/evaluations.json`` (keyed by the checkpoint's sha256, the level, the condition and the seeds), so a
+second ``evaluate`` scores only what is new.
 """
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import io
 import itertools
 import json
@@ -44,7 +59,7 @@ from tactile_tutorial.checks import check_choice, check_number, shown
 from tactile_tutorial.training import ARM_TUNING, TrainConfig
 
 BACKENDS = ("local", "ray")
-SECTIONS = {"steps", "grid", "env", "train", "evaluate", "name"}
+SECTIONS = {"steps", "grid", "also", "env", "train", "evaluate", "name", "include"}
 RESERVED = ("touch", "seed")
 TRAIN_FIELDS = {f.name for f in dataclasses.fields(TrainConfig)} - {"touch", "seed", "total_steps", "env_kwargs"}
 
@@ -68,17 +83,44 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class Sweep:
-    """A parsed sweep file: ``runs`` (the expanded grid) and the ``evaluate`` section."""
+    """A parsed sweep file: ``runs`` (the expanded grids), the ``evaluate`` section, the ``include`` folders, and
+    ``varied``: the keys whose value differs between runs besides the arm and the seed (they name the runs and
+    their groups)."""
 
     name: str
     runs: tuple[RunSpec, ...]
     evaluate: dict
     grid: dict
+    include: tuple[str, ...] = ()
+    also: tuple[dict, ...] = ()
+    varied: tuple[str, ...] = ()
+
+    @property
+    def groups(self) -> list[str]:
+        """The training groups (a run's varied values without its arm and seed), in the runs' order."""
+        return list(dict.fromkeys(group_of(spec, self.varied) for spec in self.runs))
+
+
+def group_of(spec: RunSpec, varied) -> str:
+    """The run's grid point without its arm and seed, as ``"key=value, ..."`` over the ``varied`` keys (``"all"``
+    when none vary): the runs a curve averages over."""
+    point = {**spec.env_kwargs, **spec.train_kwargs}
+    return ", ".join(f"{k}={_value_name(point[k])}" for k in varied if k in point) or "all"
 
 
 def _value_name(value) -> str:
     return json.dumps(value, sort_keys=True).replace('"', "").replace(" ", "") if isinstance(value, (dict, list)) \
         else str(value)
+
+
+def _folder_value(value) -> str:
+    """A grid value as part of a folder name: no quotes, braces, colons or commas (a shell and every file system
+    take it as it is): ``{dead_fraction = 0.1}`` is ``-dead_fraction0.1``."""
+    if isinstance(value, dict):
+        return "".join(f"-{k}{_folder_value(v)}" for k, v in sorted(value.items()))
+    if isinstance(value, list):
+        return "".join(f"-{_folder_value(v)}" for v in value)
+    return str(value)
 
 
 def expand(config: dict, name: str = "sweep") -> Sweep:
@@ -89,29 +131,36 @@ def expand(config: dict, name: str = "sweep") -> Sweep:
     steps = config.get("steps", TrainConfig().total_steps)
     check_number(f"sweep {name!r}: steps", steps, low=1, integer=True)
     grid = dict(config.get("grid", {}))
-    for key, values in grid.items():
-        if not isinstance(values, list) or not values:
-            raise ValueError(f"sweep {name!r}: grid.{key}={shown(values)} is invalid: allowed: a non-empty list")
-    grid.setdefault("touch", [True, False])
-    grid.setdefault("seed", [0])
-    for touch in grid["touch"]:
-        if not isinstance(touch, bool):
-            raise ValueError(f"sweep {name!r}: grid.touch value {shown(touch)} is invalid: allowed: true or false")
+    also = config.get("also", [])
+    if not isinstance(also, list) or not all(isinstance(g, dict) for g in also):
+        raise ValueError(f"sweep {name!r}: also={shown(also)} is invalid: allowed: a list of grid tables ([[also]])")
+    grids = [grid, *(dict(g) for g in also)]
+    for where, g in zip(["grid", *(f"also[{k}]" for k in range(len(also)))], grids):
+        for key, values in g.items():
+            if not isinstance(values, list) or not values:
+                raise ValueError(f"sweep {name!r}: {where}.{key}={shown(values)} is invalid: allowed: a non-empty list")
+        g.setdefault("touch", [True, False])
+        g.setdefault("seed", [0])
+        for touch in g["touch"]:
+            if not isinstance(touch, bool):
+                raise ValueError(f"sweep {name!r}: {where}.touch value {shown(touch)} is invalid: allowed: true or false")
     env, train = dict(config.get("env", {})), dict(config.get("train", {}))
     unknown = sorted(set(train) - TRAIN_FIELDS)
     if unknown:
         raise ValueError(f"sweep {name!r}: train keys {unknown} are invalid: allowed: the TrainConfig fields "
                          f"{sorted(TRAIN_FIELDS)} (touch and seed belong in [grid], the budget in steps)")
-    keys = list(grid)
+    points = [dict(zip(g, combo)) for g in grids for combo in itertools.product(*g.values())]
+    keys = list(dict.fromkeys(k for g in grids for k in g if k not in RESERVED))
+    # a key varies when two runs differ in it (or only some runs set it): it names the runs and their groups
+    varied = tuple(k for k in keys if len({json.dumps(p.get(k, "<unset>"), sort_keys=True) for p in points}) > 1)
     specs, names, checked = [], set(), set()
-    for combo in itertools.product(*(grid[k] for k in keys)):
-        point = dict(zip(keys, combo))
+    for point in points:
         env_kwargs, train_kwargs = dict(env), dict(train)
         for key, value in point.items():
             if key not in RESERVED:
                 (train_kwargs if key in TRAIN_FIELDS else env_kwargs)[key] = value
         label = "_".join([runs.run_name(point["touch"], point["seed"])]
-                         + [f"{k}{_value_name(v)}" for k, v in point.items() if k not in RESERVED and len(grid[k]) > 1])
+                         + [f"{k}{_folder_value(point[k])}" for k in varied if k in point])
         spec = RunSpec(point["touch"], point["seed"], steps, env_kwargs, train_kwargs, label)
         try:
             spec.config()
@@ -124,13 +173,16 @@ def expand(config: dict, name: str = "sweep") -> Sweep:
         except (TypeError, ValueError) as exc:
             raise ValueError(f"sweep {name!r}: run {label}: {exc}") from None
         if label in names:
-            repeated = sorted(k for k in keys if len(grid[k]) != len({json.dumps(v, sort_keys=True) for v in grid[k]}))
-            raise ValueError(f"sweep {name!r}: two runs would share the folder {label!r}: grid "
-                             f"{', '.join(f'{k}={shown(grid[k])}' for k in repeated)} repeats a value; allowed: "
-                             "distinct values per key")
+            raise ValueError(f"sweep {name!r}: two runs would share the folder {label!r}: a grid repeats a value, or "
+                             "two grids hold the same point; allowed: distinct values per key and disjoint grids")
         names.add(label)
         specs.append(spec)
-    sweep = Sweep(config.get("name", name), tuple(specs), dict(config.get("evaluate", {})), grid)
+    include = config.get("include", [])
+    if not isinstance(include, list) or not all(isinstance(folder, str) and folder for folder in include):
+        raise ValueError(f"sweep {name!r}: include={shown(include)} is invalid: allowed: a list of folders holding "
+                         "finished runs, e.g. [\"assets/checkpoints\"]")
+    sweep = Sweep(config.get("name", name), tuple(specs), dict(config.get("evaluate", {})), grid, tuple(include),
+                  tuple(grids[1:]), varied)
     _evaluation_plan(sweep)           # a bad evaluate section is refused before anything trains
     return sweep
 
@@ -147,18 +199,62 @@ def load(path: str | Path) -> Sweep:
     return expand(config, name=path.stem)
 
 
-def finished(spec: RunSpec, root: str | Path) -> bool:
-    """Whether ``root/<name>`` holds this run finished: its state at the budget with the same config, and a model
-    card naming the sha256 of the best checkpoint it points at."""
-    run = Path(root) / spec.name
+def _env_defaults() -> dict:
+    from tactile_tutorial.grasp_env import TactileGraspEnv
+
+    return {k: p.default for k, p in inspect.signature(TactileGraspEnv.__init__).parameters.items()
+            if p.default is not inspect.Parameter.empty}
+
+
+def same_config(a: dict, b: dict) -> bool:
+    """Whether two runs' configs (``TrainConfig.to_json()``) train the same run: equal, with env arguments at the
+    env's defaults counted as absent (``{"noise_scale": 1.0}`` is ``{}``)."""
+    defaults = _env_defaults()
+
+    def plain(config: dict) -> dict:
+        env = {k: v for k, v in config.get("env_kwargs", {}).items() if not (k in defaults and defaults[k] == v)}
+        return {**config, "env_kwargs": env}
+
+    return plain(a) == plain(b)
+
+
+def finished_at(spec: RunSpec, run: str | Path) -> bool:
+    """Whether the folder ``run`` holds this run finished: its state at the budget with the same config
+    (``same_config``), and a model card naming the sha256 of the best checkpoint it points at."""
+    run = Path(run)
     if not (run / runs.STATE).exists() or not (run / runs.MODEL_CARD).exists():
         return False
     state = runs.read_state(run)
     card = json.loads((run / runs.MODEL_CARD).read_text())
-    if state.get("steps", 0) < spec.steps or state.get("config") != spec.config().to_json():
+    if state.get("steps", 0) < spec.steps or not same_config(state.get("config", {}), spec.config().to_json()):
         return False
     best = runs.checkpoint_dir(run, "best")
     return best.exists() and card.get("sha256") == checkpoints.digest(best)
+
+
+def finished(spec: RunSpec, root: str | Path) -> bool:
+    """Whether ``root/<name>`` holds this run finished (``finished_at``)."""
+    return finished_at(spec, Path(root) / spec.name)
+
+
+def locate(sweep: Sweep, root: str | Path) -> dict[str, Path]:
+    """``{run name: folder}`` for every finished run of the sweep: ``root/<name>``, or else a finished run of the
+    same config in one of the ``include`` folders (a folder that is a run, or holds runs)."""
+    candidates = []
+    for entry in sweep.include:
+        folder = Path(entry)
+        if not folder.is_dir():
+            raise FileNotFoundError(f"sweep {sweep.name!r}: include folder {entry!r} does not exist; allowed: "
+                                    "folders holding finished runs (paths from where the command runs)")
+        candidates += [folder] if (folder / runs.STATE).exists() else \
+            sorted(p for p in folder.iterdir() if (p / runs.STATE).exists())
+    where = {}
+    for spec in sweep.runs:
+        for folder in [Path(root) / spec.name, *candidates]:
+            if finished_at(spec, folder):
+                where[spec.name] = folder
+                break
+    return where
 
 
 def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None = None) -> dict:
@@ -180,13 +276,14 @@ def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None =
             print(f"trained {run}", flush=True)
         card = training_card(run, Path(command_root) / spec.name if command_root else None)
         runs.atomic_write_text(run / runs.MODEL_CARD, json.dumps(card, indent=1))
-        return summarize(spec, root, started, trained=True)
-    return summarize(spec, root, started, trained=False)
+        return summarize(spec, run, started, trained=True)
+    return summarize(spec, run, started, trained=False)
 
 
-def summarize(spec: RunSpec, root: str | Path, started: float, trained: bool) -> dict:
-    """A finished run's progress-line numbers, from its model card; ``trained``: whether this call trained it."""
-    card = json.loads((Path(root) / spec.name / runs.MODEL_CARD).read_text())
+def summarize(spec: RunSpec, run: str | Path, started: float, trained: bool) -> dict:
+    """A finished run's progress-line numbers, from the model card in its folder ``run``; ``trained``: whether
+    this call trained it."""
+    card = json.loads((Path(run) / runs.MODEL_CARD).read_text())
     return {"name": spec.name, "arm": card["arm"], "seed": spec.seed, "steps": card["steps"],
             "steps_per_s": card["steps"] / max(card["wall_time_s"], 1e-9),
             "best_validation": card["best_validation_success"], "wall_time_s": card["wall_time_s"],
@@ -234,13 +331,14 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
     root = Path(root).resolve()          # workers (Ray's on other machines too) must not depend on a cwd
     root.mkdir(parents=True, exist_ok=True)
     specs = list(sweep.runs)
-    done = [finished(spec, root) for spec in specs]
-    todo = [spec for spec, ready in zip(specs, done) if not ready]
+    where = locate(sweep, root)
+    todo = [spec for spec in specs if spec.name not in where]
     summaries: dict[str, dict] = {}
-    for spec, ready in zip(specs, done):
-        if ready:
-            summaries[spec.name] = summarize(spec, root, time.time(), trained=False)
-            log(progress_line(summaries[spec.name], len(summaries), len(specs)) + " (finished before)")
+    for spec in specs:
+        if spec.name in where:
+            summaries[spec.name] = summarize(spec, where[spec.name], time.time(), trained=False)
+            found = "finished before" if where[spec.name] == root / spec.name else f"included: {where[spec.name]}"
+            log(progress_line(summaries[spec.name], len(summaries), len(specs)) + f" ({found})")
     if backend == "local":
         for k, summary in completed([(train_one, (spec, str(root), named)) for spec in todo], jobs):
             summaries[summary["name"]] = summary
@@ -268,11 +366,17 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
 
 # ------------------------------------------------------------------------------------------- evaluation
 
-EVALUATE_KEYS = {"noise_scales", "trials", "objects", "conditions"}
+EVALUATE_KEYS = {"noise_scales", "trials", "objects", "conditions", "baselines", "compare"}
+BASELINE_KINDS = ("floor", "oracle", "decoder_touch", "decoder_no_touch")
+"""The baselines ``evaluate`` can score at every level (``results.BASELINES``' kinds): the scripted floor (close
+at the noisy estimate; it also records whether the probe touched anything), the oracle (move to the true pose:
+what the recenter window allows with perfect information), and each arm's decoder (fit at that level)."""
+EVALUATIONS = "evaluations.json"
 
 
 def _evaluation_plan(sweep: Sweep) -> dict:
-    plan = {"noise_scales": [1.0], "trials": 100, "objects": None, "conditions": {}, **sweep.evaluate}
+    plan = {"noise_scales": [1.0], "trials": 100, "objects": None, "conditions": {}, "baselines": [],
+            "compare": None, **sweep.evaluate}
     unknown = sorted(set(sweep.evaluate) - EVALUATE_KEYS)
     if unknown:
         raise ValueError(f"sweep {sweep.name!r}: evaluate keys {unknown} are unknown; allowed: {sorted(EVALUATE_KEYS)}")
@@ -304,6 +408,12 @@ def _evaluation_plan(sweep: Sweep) -> dict:
                                         or not set(plan["objects"]) <= set(OBJECT_NAMES) or not plan["objects"]):
         raise ValueError(f"sweep {sweep.name!r}: evaluate.objects={shown(plan['objects'])} is invalid: allowed: a "
                          f"non-empty list of {list(OBJECT_NAMES)}")
+    if not isinstance(plan["baselines"], list) or not set(plan["baselines"]) <= set(BASELINE_KINDS):
+        raise ValueError(f"sweep {sweep.name!r}: evaluate.baselines={shown(plan['baselines'])} is invalid: allowed: "
+                         f"a list of {list(BASELINE_KINDS)}")
+    if plan["compare"] is not None and plan["compare"] not in sweep.groups:
+        raise ValueError(f"sweep {sweep.name!r}: evaluate.compare={shown(plan['compare'])} is invalid: allowed: one "
+                         f"of the sweep's groups {sweep.groups}")
     return plan
 
 
@@ -328,45 +438,97 @@ def evaluate_run_at(run_dir: str, noise_scale: float, trials: int, objects: list
     return evaluate(model, env, list(objects), n_trials=trials, seed=seeds.SWEEP)
 
 
-def _group(spec: RunSpec, sweep: Sweep) -> str:
-    """The run's grid point without its arm and seed: the runs a curve averages over."""
-    parts = [f"{k}={_value_name(v)}" for k, v in {**spec.env_kwargs, **spec.train_kwargs}.items()
-             if k in sweep.grid and len(sweep.grid[k]) > 1]
-    return ", ".join(parts) or "all"
+def probe_touched(episode: dict) -> bool:
+    """Whether any taxel read a force during the probe of a recorded episode (``record=["forces", "phases"]``):
+    a probe that misses the pads sees nothing, and then touch cannot help."""
+    import numpy as np
+
+    forces, phases = np.asarray(episode["forces"])[1:], np.asarray(episode["phases"])
+    return bool((forces[phases == "probe"] > 0).any())
+
+
+def evaluate_baseline_at(kind: str, noise_scale: float, trials: int, objects: list) -> dict:
+    """A baseline (``BASELINE_KINDS``) at ``noise_scale`` on the sweep's seeds: ``{"success": {object: k}, "n"}``
+    (successes of ``trials``), and for the floor ``"probe_touched": {object: k}`` too."""
+    from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
+    from tactile_tutorial.grasp_env import TactileGraspEnv
+    from tactile_tutorial.information import decoder_baseline
+    from tactile_tutorial.rollout import rollout
+
+    check_choice("evaluate_baseline_at: kind", kind, list(BASELINE_KINDS))
+    if kind.startswith("decoder"):
+        rates = decoder_baseline(kind == "decoder_touch", n_eval=trials, seed=seeds.SWEEP, object=list(objects),
+                                 noise_scale=noise_scale)["success"]
+        return {"success": {o: int(round(rates[o] * trials)) for o in objects}, "n": trials}
+    env = TactileGraspEnv(object=list(objects), noise_scale=noise_scale)
+    policy = planned_pose_policy if kind == "floor" else oracle_policy
+    success, touched = {}, {}
+    for name in objects:
+        episodes = [rollout(env, policy, s, {"object": name}, record=["forces", "phases"] if kind == "floor" else ())
+                    for s in range(seeds.SWEEP, seeds.SWEEP + trials)]
+        success[name] = sum(bool(e["info"]["is_success"]) for e in episodes)
+        touched[name] = sum(probe_touched(e) for e in episodes) if kind == "floor" else None
+    return {"success": success, "n": trials, **({"probe_touched": touched} if kind == "floor" else {})}
+
+
+def _cache_key(*parts) -> str:
+    return json.dumps(parts, sort_keys=True, separators=(",", ":"))
 
 
 def evaluate(sweep: Sweep, root: str | Path, jobs: int = 2, log=print) -> dict:
-    """Score every finished run at every evaluation level (and sensing condition, touch runs only), on the same
-    ``seeds.SWEEP`` seeds; write ``results.json`` and ``results.md`` into ``root`` atomically; return the results.
+    """Score every finished run at every evaluation level (and sensing condition, touch runs only), and the
+    baselines at every level, on the same ``seeds.SWEEP`` seeds; write ``results.json`` and ``results.md`` into
+    ``root`` atomically; return the results. Outcomes already in ``root/evaluations.json`` are not played again
+    (each new one is added to it as it finishes, so an interrupted evaluation keeps what it did).
 
     Per arm, training group (the grid point without arm and seed), condition and evaluation level: the pooled
-    success with its Wilson interval and the per-seed means; per group pair (touch against no touch), the
-    advantage with its two-level bootstrap interval and McNemar's paired p-value."""
+    success with its Wilson interval and the per-seed means; per group (touch against no touch), the advantage
+    with its two-level bootstrap interval and McNemar's paired p-value; with ``compare``, per arm, condition and
+    level, each group against the first value's group, and the difference of their drops from clean sensing."""
     import numpy as np
 
     from tactile_tutorial.objects import OBJECT_NAMES
-    from tactile_tutorial.parallel import map_tasks
-    from tactile_tutorial.statistics import paired_summary, wilson_interval
+    from tactile_tutorial.parallel import completed
+    from tactile_tutorial.statistics import drop_difference_interval, paired_summary, wilson_interval
 
     plan = _evaluation_plan(sweep)
     root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
     objects = list(plan["objects"] or OBJECT_NAMES)
     conditions = {"clean": None, **plan["conditions"]}     # "clean" is refused as a condition's name
-    done = [s for s in sweep.runs if finished(s, root)]
+    where = locate(sweep, root)
+    done = [s for s in sweep.runs if s.name in where]
     if not done:
         raise FileNotFoundError(f"no finished runs of sweep {sweep.name!r} in {root}: run `sweep` first")
-    jobs_list = [(s, level, label) for s in done for level in plan["noise_scales"] for label in conditions
-                 if label == "clean" or s.touch]
+    cache_path = root / EVALUATIONS
+    cache = json.loads(cache_path.read_text()) if cache_path.exists() else {}
+    digests = {s.name: json.loads((where[s.name] / runs.MODEL_CARD).read_text())["sha256"] for s in done}
+    policy_jobs = {_cache_key("policy", digests[s.name], level, conditions[label], plan["trials"], objects,
+                              seeds.SWEEP): (evaluate_run_at, (str(where[s.name]), level, plan["trials"], objects,
+                                                               conditions[label]))
+                   for s in done for level in plan["noise_scales"] for label in conditions
+                   if label == "clean" or s.touch}
+    baseline_jobs = {_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP):
+                     (evaluate_baseline_at, (kind, level, plan["trials"], objects))
+                     for kind in plan["baselines"] for level in plan["noise_scales"]}
+    todo = [(key, task) for key, task in {**policy_jobs, **baseline_jobs}.items() if key not in cache]
     started = time.time()
-    outcomes = map_tasks([(evaluate_run_at, (str(root / s.name), level, plan["trials"], objects, conditions[label]))
-                          for s, level, label in jobs_list], jobs)
+    for k, result in completed([task for _, task in todo], jobs):
+        cache[todo[k][0]] = result
+        runs.atomic_write_text(cache_path, json.dumps(cache, separators=(",", ":")))
     table: dict = {}
-    for (spec, level, label), result in zip(jobs_list, outcomes):
-        cell = table.setdefault(runs.arm_name(spec.touch), {}).setdefault(_group(spec, sweep), {}) \
-            .setdefault(label, {}).setdefault(str(level), {"seeds": [], "outcomes": []})
-        cell["seeds"].append(spec.seed)
-        cell["outcomes"].append(np.concatenate([np.asarray(result[o], dtype=float) for o in objects]))
-    curves, advantage = {}, {}
+    for s in done:
+        for level in plan["noise_scales"]:
+            for label in conditions:
+                if label != "clean" and not s.touch:
+                    continue
+                result = cache[_cache_key("policy", digests[s.name], level, conditions[label], plan["trials"], objects,
+                                          seeds.SWEEP)]
+                cell = table.setdefault(runs.arm_name(s.touch), {}).setdefault(group_of(s, sweep.varied), {}) \
+                    .setdefault(label, {}).setdefault(str(level), {"seeds": [], "outcomes": []})
+                cell["seeds"].append(s.seed)
+                cell["outcomes"].append(np.concatenate([np.asarray(result[o], dtype=float) for o in objects]))
+    curves, advantage, contrasts, baselines = {}, {}, {}, {}
     for arm, groups in table.items():
         for group, by_condition in groups.items():
             for label, levels in by_condition.items():
@@ -377,43 +539,113 @@ def evaluate(sweep: Sweep, root: str | Path, jobs: int = 2, log=print) -> dict:
                     curves.setdefault(arm, {}).setdefault(group, {}).setdefault(label, {})[level] = {
                         "success": k / n, "low": low, "high": high, "n": n, "seeds": cell["seeds"],
                         "per_seed": matrix.mean(axis=1).tolist()}
+
+    def paired(cell_a: dict, cell_b: dict) -> dict | None:
+        a, b = dict(zip(cell_a["seeds"], cell_a["outcomes"])), dict(zip(cell_b["seeds"], cell_b["outcomes"]))
+        common = sorted(set(a) & set(b))          # runs paired by training seed
+        if not common:
+            return None
+        a, b = np.array([a[k] for k in common]), np.array([b[k] for k in common])
+        summary = paired_summary(a, b)
+        return {"seeds": common, "difference": float(a.mean() - b.mean()), "low": summary["difference"][0],
+                "high": summary["difference"][1], "p_mcnemar": summary["p_exact"], "a_only": summary["a_only"],
+                "b_only": summary["b_only"]}
+
     for group, by_condition in table.get("touch", {}).items():
         other = table.get("no_touch", {}).get(group, {}).get("clean", {})
         for level, cell in by_condition["clean"].items():
-            if level not in other:
+            row = paired(cell, other[level]) if level in other else None
+            if row is not None:
+                row["touch_only"], row["no_touch_only"] = row.pop("a_only"), row.pop("b_only")
+                advantage.setdefault(group, {})[level] = row
+    reference = plan["compare"]
+    for arm, groups in table.items():
+        if reference is None or reference not in groups:
+            continue
+        for group, by_condition in groups.items():
+            if group == reference:
                 continue
-            touch = dict(zip(cell["seeds"], cell["outcomes"]))
-            no_touch = dict(zip(other[level]["seeds"], other[level]["outcomes"]))
-            common = sorted(set(touch) & set(no_touch))          # runs paired by training seed
-            if not common:
-                continue
-            a, b = np.array([touch[k] for k in common]), np.array([no_touch[k] for k in common])
-            paired = paired_summary(a, b)
-            advantage.setdefault(group, {})[level] = {
-                "seeds": common, "difference": float(a.mean() - b.mean()), "low": paired["difference"][0],
-                "high": paired["difference"][1], "p_mcnemar": paired["p_exact"], "touch_only": paired["a_only"],
-                "no_touch_only": paired["b_only"]}
-    results = {"sweep": sweep.name, "grid": sweep.grid, "objects": objects, "trials_per_object": plan["trials"],
+            for label, levels in by_condition.items():
+                for level, cell in levels.items():
+                    base = groups[reference].get(label, {}).get(level)
+                    row = paired(cell, base) if base else None
+                    if row is None:
+                        continue
+                    clean_a, clean_b = by_condition["clean"].get(level), groups[reference]["clean"].get(level)
+                    if label != "clean" and clean_a and clean_b:
+                        def pick(c: dict, common=tuple(row["seeds"])) -> np.ndarray:
+                            return np.array([dict(zip(c["seeds"], c["outcomes"]))[k] for k in common])
+
+                        row["drop"] = float((pick(cell) - pick(clean_a)).mean())
+                        row["reference_drop"] = float((pick(base) - pick(clean_b)).mean())
+                        row["drop_difference"] = drop_difference_interval(pick(clean_a), pick(cell), pick(clean_b),
+                                                                          pick(base))
+                    contrasts.setdefault(arm, {}).setdefault(f"{group} vs {reference}", {}) \
+                        .setdefault(label, {})[level] = row
+    for kind in plan["baselines"]:
+        for level in plan["noise_scales"]:
+            result = cache[_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP)]
+            k, n = sum(result["success"].values()), result["n"] * len(objects)
+            low, high = wilson_interval(k, n)
+            entry = {"success": k / n, "low": low, "high": high, "n": n,
+                     "per_object": {o: result["success"][o] / result["n"] for o in objects}}
+            if "probe_touched" in result:
+                entry["probe_touched"] = sum(result["probe_touched"].values()) / n
+            baselines.setdefault(kind, {})[str(level)] = entry
+    results = {"sweep": sweep.name, "grid": sweep.grid, "also": list(sweep.also), "objects": objects, "trials_per_object": plan["trials"],
                "seeds": seeds.describe(seeds.SWEEP, plan["trials"]), "noise_scales": plan["noise_scales"],
                "conditions": {k: v for k, v in conditions.items()}, "runs": [s.name for s in done],
+               "included": {s.name: str(where[s.name]) for s in done if where[s.name] != root / s.name},
                "missing": [s.name for s in sweep.runs if s not in done], "curves": curves, "advantage": advantage,
-               "eval_time_s": round(time.time() - started, 1)}
+               "compare": plan["compare"], "contrasts": contrasts, "baselines": baselines,
+               "eval_time_s": round(time.time() - started, 1), "evaluated_now": len(todo)}
     runs.atomic_write_text(root / runs.RESULTS_JSON, json.dumps(results, indent=1))
     runs.atomic_write_text(root / runs.RESULTS_MD, markdown(results))
-    log(f"evaluated {len(done)} runs at {len(plan['noise_scales'])} levels in {results['eval_time_s']:.0f} s; "
-        f"wrote {root / runs.RESULTS_JSON} and {runs.RESULTS_MD}")
+    log(f"evaluated {len(done)} runs at {len(plan['noise_scales'])} levels ({len(todo)} new evaluations) in "
+        f"{results['eval_time_s']:.0f} s; wrote {root / runs.RESULTS_JSON} and {runs.RESULTS_MD}")
     return results
 
 
+def crossing_level(levels, success, target: float) -> float | None:
+    """The smallest noise level at which a success curve (``success[i]`` at ``levels[i]``, levels increasing)
+    falls to ``target``: linear interpolation between the two evaluated levels it falls between, the first level
+    if the curve starts at or below ``target``, ``None`` if it never falls that low."""
+    levels, success = [float(v) for v in levels], [float(v) for v in success]
+    if len(levels) != len(success) or not levels:
+        raise ValueError(f"crossing_level: levels ({len(levels)}) and success ({len(success)}) are invalid: allowed: "
+                         "two non-empty sequences of one length")
+    if any(b <= a for a, b in zip(levels, levels[1:])):
+        raise ValueError(f"crossing_level: levels={levels} is invalid: allowed: increasing levels")
+    if success[0] <= target:
+        return levels[0]
+    for (x0, y0), (x1, y1) in zip(zip(levels, success), zip(levels[1:], success[1:])):
+        if y1 <= target:
+            return x0 + (y0 - target) / (y0 - y1) * (x1 - x0)
+    return None
+
+
 def markdown(results: dict) -> str:
-    """``results.md``: the success table per arm, group and condition across levels, and the advantage."""
+    """``results.md``: the success table per arm, group and condition across levels, the baselines, the
+    advantage, and the contrasts of ``compare``."""
     levels = [str(level) for level in results["noise_scales"]]
+
+    def header(first: str) -> list[str]:
+        return [f"| {first} | " + " | ".join(f"x{l}" for l in levels) + " |", "|---" * (1 + len(levels)) + "|"]
+
+    def signed(row: dict) -> str:
+        return (f"{100 * row['difference']:+.1f} [{100 * row['low']:+.1f}, {100 * row['high']:+.1f}], "
+                f"p = {row['p_mcnemar']:.2g}")
+
     lines = [f"# Sweep {results['sweep']}", "",
              f"{len(results['runs'])} runs; {results['trials_per_object']} trials per object ({', '.join(results['objects'])}) "
              f"on seeds {results['seeds']} per evaluation level (pose-noise scale x the env's noise).", ""]
+    if results.get("included"):
+        lines += [f"Runs found in the include folders (not trained by this sweep): "
+                  f"{', '.join(f'{k} = {v}' for k, v in results['included'].items())}.", ""]
     if results["missing"]:
         lines += [f"Not finished yet (not in the table): {', '.join(results['missing'])}.", ""]
-    lines += ["| arm | trained at | condition | " + " | ".join(f"x{l}" for l in levels) + " |",
+    lines += ["Success, pooled over seeds and objects [95 % Wilson interval]:", "",
+              "| arm | trained at | condition | " + " | ".join(f"x{l}" for l in levels) + " |",
               "|---" * (3 + len(levels)) + "|"]
     for arm, groups in results["curves"].items():
         for group, by_condition in groups.items():
@@ -421,11 +653,35 @@ def markdown(results: dict) -> str:
                 cells = [f"{100 * row[l]['success']:.1f} % [{100 * row[l]['low']:.0f}, {100 * row[l]['high']:.0f}]"
                          if l in row else "" for l in levels]
                 lines.append(f"| {arm} | {group} | {label} | " + " | ".join(cells) + " |")
+    for kind, row in results.get("baselines", {}).items():
+        cells = [f"{100 * row[l]['success']:.1f} % [{100 * row[l]['low']:.0f}, {100 * row[l]['high']:.0f}]"
+                 if l in row else "" for l in levels]
+        lines.append(f"| baseline: {kind} | | clean | " + " | ".join(cells) + " |")
+    floor = results.get("baselines", {}).get("floor", {})
+    if floor:
+        lines += ["", "Share of the scripted floor's episodes whose probe touched a pad at all:", "", *header("probe"),
+                  "| touched | " + " | ".join(f"{100 * floor[l]['probe_touched']:.1f} %" if l in floor else ""
+                                             for l in levels) + " |"]
     if results["advantage"]:
-        lines += ["", "Touch minus no touch (clean sensing; 95 % two-level bootstrap interval; McNemar's one-sided p):", "",
-                  "| trained at | " + " | ".join(f"x{l}" for l in levels) + " |", "|---" * (1 + len(levels)) + "|"]
+        lines += ["", "Touch minus no touch (clean sensing; 95 % two-level bootstrap interval; McNemar's one-sided p):",
+                  "", *header("trained at")]
         for group, row in results["advantage"].items():
-            cells = [f"{100 * row[l]['difference']:+.1f} [{100 * row[l]['low']:+.1f}, {100 * row[l]['high']:+.1f}], "
-                     f"p = {row[l]['p_mcnemar']:.2g}" if l in row else "" for l in levels]
-            lines.append(f"| {group} | " + " | ".join(cells) + " |")
+            lines.append(f"| {group} | " + " | ".join(signed(row[l]) if l in row else "" for l in levels) + " |")
+    for arm, pairs in results.get("contrasts", {}).items():
+        for pair, by_condition in pairs.items():
+            lines += ["", f"{arm}: {pair} (success difference; for a condition, then the difference of the drops from "
+                      "clean sensing, with its two-level bootstrap interval):", "", *header("condition")]
+            for label, row in by_condition.items():
+                cells = []
+                for l in levels:
+                    if l not in row:
+                        cells.append("")
+                        continue
+                    cell = signed(row[l])
+                    if "drop_difference" in row[l]:
+                        low, high = row[l]["drop_difference"]
+                        cell += (f"; drops {100 * row[l]['drop']:+.1f} vs {100 * row[l]['reference_drop']:+.1f}, "
+                                 f"difference [{100 * low:+.1f}, {100 * high:+.1f}]")
+                    cells.append(cell)
+                lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -1,4 +1,5 @@
 import dataclasses
+from pathlib import Path
 import json
 import shlex
 
@@ -326,7 +327,7 @@ def test_reproduce_keeps_finished_runs_and_does_not_score_their_test_seeds_again
     from tactile_tutorial import sweeps
 
     trained, seen = [], {}
-    monkeypatch.setattr(sweeps, "finished", lambda spec, root: True)        # every run already there
+    monkeypatch.setattr(sweeps, "locate", lambda sweep, root: {s.name: Path(root) / s.name for s in sweep.runs})  # all there
     monkeypatch.setattr(sweeps, "train_one", lambda *args, **kwargs: trained.append(args))
     monkeypatch.setattr(sweeps, "summarize", lambda spec, root, started, trained: {
         "name": spec.name, "arm": runs.arm_name(spec.touch), "seed": spec.seed, "steps": spec.steps,

@@ -13,7 +13,7 @@ import pytest
 import tactile_tutorial  # noqa: F401  (first: it picks the OpenGL backend before mujoco is used)
 from tactile_tutorial.constraints import solref_to_bk
 from tactile_tutorial.exercises import (affinity, friction, hand, ppo, reward, sensor_designs, setup, slide_joint,
-                                        stats, taxel_array)
+                                        stats, taxel_array, where_touch_pays)
 from tactile_tutorial.objects import VOLUMES
 
 
@@ -292,6 +292,35 @@ PATCH_WRONG = {
     "a square root": lambda F, k, p, R: (4 * R * F / (math.pi * k / p**2)) ** 0.5,
     "the sink depth, not the radius": lambda F, k, p, R: math.sqrt(F / (math.pi * k / p**2 * R)),
 }
+def _nearest_level(levels, success, target):
+    below = [x for x, y in zip(levels, success) if y <= target]
+    return below[0] if below else None
+
+
+def _last_crossing(levels, success, target):
+    found = None
+    for (x0, y0), (x1, y1) in zip(zip(levels, success), zip(levels[1:], success[1:])):
+        if y0 > target >= y1:
+            found = x0 + (y0 - target) / (y0 - y1) * (x1 - x0)
+    return found if found is not None or success[0] > target else levels[0]
+
+
+def _strictly_below(levels, success, target):
+    if success[0] < target:
+        return levels[0]
+    for (x0, y0), (x1, y1) in zip(zip(levels, success), zip(levels[1:], success[1:])):
+        if y1 < target:
+            return x0 + (y0 - target) / (y0 - y1) * (x1 - x0)
+    return None
+
+
+CROSSING_WRONG = {
+    "the nearest level at or below, no interpolation": _nearest_level,
+    "the last crossing, not the first": _last_crossing,
+    "strictly below the target": _strictly_below,
+    "the last level when it never falls": lambda levels, success, target: where_touch_pays.crossing_reference(
+        levels, success, target) or levels[-1],
+}
 CHECKERS = {
     "setup": (setup.check_total_touch_force, setup.total_touch_force_solution, SETUP_WRONG),
     "slide_joint": (slide_joint.check_predict_a1, slide_joint.predict_a1_solution, SLIDE_WRONG),
@@ -303,6 +332,7 @@ CHECKERS = {
     "ppo": (ppo.check_clipped_surrogate, ppo.clipped_surrogate_reference, PPO_WRONG),
     "stats": (stats.check_wilson_interval, stats.wilson_interval_reference, STATS_WRONG),
     "sensor_designs": (sensor_designs.check_patch_radius, sensor_designs.patch_radius_reference, PATCH_WRONG),
+    "where_touch_pays": (where_touch_pays.check_crossing, where_touch_pays.crossing_reference, CROSSING_WRONG),
 }
 BROKEN = {"raises": _raises, "returns None": _returns_none, "returns text": _returns_text,
           "returns an empty tuple": _returns_empty, "returns words": _returns_words, "returns NaN": _returns_nan}
@@ -361,6 +391,10 @@ HINTS = [
     ("ppo", "no clip", "clip the ratio"),
     ("stats", "the Wald interval", "Wald"),
     ("stats", "z fixed at 1.96", "the z you are given"),
+    ("where_touch_pays", "the nearest level at or below, no interpolation", "interpolate linearly"),
+    ("where_touch_pays", "the last crossing, not the first", "the *first* time"),
+    ("where_touch_pays", "the last level when it never falls", "return None"),
+    ("where_touch_pays", "strictly below the target", "at or below"),
 ]
 
 

@@ -137,3 +137,79 @@ def test_the_ray_backend_on_a_local_ray_instance_gives_the_local_backends_runs(l
         assert outcomes_of(returned) == outcomes_of(root)
     finally:
         ray.shutdown()
+
+
+def test_an_include_folder_stands_for_the_grid_points_it_already_holds(local_sweep, tmp_path):
+    root, _, _ = local_sweep
+    tiny = sweeps.load(TINY)
+    config = {"steps": 4096, "grid": {"touch": [True], "seed": [0], "noise_scale": [1.0, 2.0]},
+              "train": {"checkpoint_every": 4096, "n_validation": 2}, "include": [str(root)]}
+    where = sweeps.locate(sweeps.expand(config, name="inc"), tmp_path / "elsewhere")
+    # noise_scale 1.0 is the env's default: the tiny sweep's touch run (env_kwargs {}) is that grid point
+    assert where == {"touch_seed0_noise_scale1.0": root / "touch_seed0"}
+    assert sweeps.same_config({"env_kwargs": {"noise_scale": 1.0}}, {"env_kwargs": {}})
+    assert not sweeps.same_config({"env_kwargs": {"noise_scale": 2.0}}, {"env_kwargs": {}})
+    with pytest.raises(FileNotFoundError, match="include folder 'nowhere' does not exist"):
+        sweeps.locate(sweeps.expand({**config, "include": ["nowhere"]}, name="inc"), tmp_path)
+    with pytest.raises(ValueError, match="include=3 is invalid"):
+        sweeps.expand({**config, "include": 3}, name="inc")
+    assert [s.name for s in tiny.runs] == list(sweeps.locate(tiny, root))
+
+
+def test_evaluate_keeps_its_outcomes_scores_baselines_and_contrasts_groups(local_sweep, tmp_path):
+    root, _, _ = local_sweep
+    # two groups holding the same policy (n_validation changes nothing a checkpoint holds): every contrast is 0
+    folder = tmp_path / "pair"
+    folder.mkdir()
+    for n in (2, 3):
+        shutil.copytree(root / "touch_seed0", folder / f"touch_seed0_n_validation{n}")
+        state = json.loads((folder / f"touch_seed0_n_validation{n}" / runs.STATE).read_text())
+        state["config"]["n_validation"] = n
+        (folder / f"touch_seed0_n_validation{n}" / runs.STATE).write_text(json.dumps(state))
+    config = {"steps": 4096, "grid": {"touch": [True], "seed": [0], "n_validation": [2, 3]},
+              "train": {"checkpoint_every": 4096},
+              "evaluate": {"noise_scales": [1.0], "trials": 3, "objects": ["sphere"], "baselines": ["floor", "oracle"],
+                           "compare": "n_validation=2", "conditions": {"dead_30": {"dead_fraction": 0.3}}}}
+    sweep = sweeps.expand(config, name="pair")
+    first = sweeps.evaluate(sweep, folder, jobs=1, log=lambda line: None)
+    # the second group's checkpoint has the same sha256: its outcomes come from evaluations.json
+    assert first["evaluated_now"] == 2 + 2
+    row = first["contrasts"]["touch"]["n_validation=3 vs n_validation=2"]
+    assert row["clean"]["1.0"]["difference"] == 0 and row["clean"]["1.0"]["p_mcnemar"] == 1.0
+    assert row["dead_30"]["1.0"]["drop_difference"] == [0.0, 0.0] or row["dead_30"]["1.0"]["drop_difference"] == (0.0, 0.0)
+    floor, oracle = first["baselines"]["floor"]["1.0"], first["baselines"]["oracle"]["1.0"]
+    assert floor["n"] == 3 and 0 <= floor["probe_touched"] <= 1 and oracle["low"] <= oracle["success"] <= oracle["high"]
+    again = sweeps.evaluate(sweep, folder, jobs=1, log=lambda line: None)
+    assert again["evaluated_now"] == 0 and again["curves"] == first["curves"]
+    text = (folder / runs.RESULTS_MD).read_text()
+    assert "| baseline: oracle | | clean |" in text and "n_validation=3 vs n_validation=2" in text
+    with pytest.raises(ValueError, match="evaluate.compare='seed' is invalid"):
+        sweeps.expand({**config, "evaluate": {"compare": "seed"}}, name="pair")
+    with pytest.raises(ValueError, match=r"evaluate.baselines=\['flor'\] is invalid"):
+        sweeps.expand({**config, "evaluate": {"baselines": ["flor"]}}, name="pair")
+
+
+def test_further_grids_add_runs_and_name_them_by_what_varies():
+    sweep = sweeps.load(ROOT / "sweeps" / "sensing.toml")
+    names = [s.name for s in sweep.runs]
+    assert len(names) == 9 and "touch_seed2_tactile_stride2" in names
+    noisy = [s for s in sweep.runs if "tactile_noise" in s.env_kwargs]
+    assert len(noisy) == 3 and noisy[0].name == "touch_seed0_tactile_stride1_tactile_noise-dead_fraction0.1-force_sigma0.25-gain_sigma0.25"
+    assert sweep.varied == ("tactile_stride", "tactile_noise")
+    assert sweep.groups[:2] == ["tactile_stride=1", "tactile_stride=2"] and len(sweep.groups) == 3
+    with pytest.raises(ValueError, match="two runs would share the folder"):
+        sweeps.expand({"grid": {"seed": [0]}, "also": [{"seed": [0]}]}, name="twice")
+    with pytest.raises(ValueError, match=r"also\[0\].seed=1 is invalid"):
+        sweeps.expand({"also": [{"seed": 1}]}, name="bad")
+    with pytest.raises(ValueError, match="evaluate.compare='stride=3' is invalid: allowed: one of the sweep's groups"):
+        sweeps.expand({"grid": {"tactile_stride": [1, 2]}, "evaluate": {"compare": "stride=3"}}, name="bad")
+
+
+def test_the_cli_evaluates_and_draws_the_sweeps_figure(local_sweep, tmp_path, capsys):
+    root, _, _ = local_sweep
+    copy = tmp_path / "tiny"
+    shutil.copytree(root, copy)
+    main(["sweep", str(TINY), "--out", str(copy), "--evaluate", "--jobs", "1"])
+    figure = copy / "results.png"
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and not list(copy.glob("*.partial*"))
+    assert f"wrote {figure}" in capsys.readouterr().out
