@@ -232,6 +232,17 @@ def finished_at(spec: RunSpec, run: str | Path) -> bool:
     return best.exists() and card.get("sha256") == checkpoints.digest(best)
 
 
+def trained_without_checkpoint(spec: RunSpec, run: str | Path) -> bool:
+    """Whether ``run`` holds this run trained to its budget (state and model card, same config) with its
+    checkpoints left out, as the shipped sweeps are: ``evaluate`` can still tabulate it from the outcomes kept in
+    ``evaluations.json`` (keyed by the card's sha256), but nothing can score it anew."""
+    run = Path(run)
+    if not (run / runs.STATE).exists() or not (run / runs.MODEL_CARD).exists() or (run / "checkpoints").exists():
+        return False
+    state = runs.read_state(run)
+    return state.get("steps", 0) >= spec.steps and same_config(state.get("config", {}), spec.config().to_json())
+
+
 def finished(spec: RunSpec, root: str | Path) -> bool:
     """Whether ``root/<name>`` holds this run finished (``finished_at``)."""
     return finished_at(spec, Path(root) / spec.name)
@@ -272,6 +283,9 @@ def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None =
         with open(Path(root) / f"{spec.name}.log", "a") as log, contextlib.redirect_stdout(log), \
                 contextlib.redirect_stderr(log):
             print(f"training {spec.name}: {results_command(spec, command_root or root)}", flush=True)
+            if trained_without_checkpoint(spec, run):     # shipped without checkpoints: train it again, whole
+                print(f"{run} was shipped without its checkpoints: training it again from the start", flush=True)
+                runs.clear_run(run)
             training.train(spec.config(), run, progress_bar=False)
             print(f"trained {run}", flush=True)
         card = training_card(run, Path(command_root) / spec.name if command_root else None)
@@ -479,7 +493,8 @@ def evaluate(sweep: Sweep, root: str | Path, jobs: int = 2, log=print) -> dict:
     """Score every finished run at every evaluation level (and sensing condition, touch runs only), and the
     baselines at every level, on the same ``seeds.SWEEP`` seeds; write ``results.json`` and ``results.md`` into
     ``root`` atomically; return the results. Outcomes already in ``root/evaluations.json`` are not played again
-    (each new one is added to it as it finishes, so an interrupted evaluation keeps what it did).
+    (each new one is added to it as it finishes, so an interrupted evaluation keeps what it did). A run trained but
+shipped without its checkpoints (``trained_without_checkpoint``) is tabulated from those kept outcomes.
 
     Per arm, training group (the grid point without arm and seed), condition and evaluation level: the pooled
     success with its Wilson interval and the per-seed means; per group (touch against no touch), the advantage
@@ -497,6 +512,8 @@ def evaluate(sweep: Sweep, root: str | Path, jobs: int = 2, log=print) -> dict:
     objects = list(plan["objects"] or OBJECT_NAMES)
     conditions = {"clean": None, **plan["conditions"]}     # "clean" is refused as a condition's name
     where = locate(sweep, root)
+    kept = {s.name for s in sweep.runs if s.name not in where and trained_without_checkpoint(s, root / s.name)}
+    where.update({name: root / name for name in kept})
     done = [s for s in sweep.runs if s.name in where]
     if not done:
         raise FileNotFoundError(f"no finished runs of sweep {sweep.name!r} in {root}: run `sweep` first")
@@ -512,6 +529,12 @@ def evaluate(sweep: Sweep, root: str | Path, jobs: int = 2, log=print) -> dict:
                      (evaluate_baseline_at, (kind, level, plan["trials"], objects))
                      for kind in plan["baselines"] for level in plan["noise_scales"]}
     todo = [(key, task) for key, task in {**policy_jobs, **baseline_jobs}.items() if key not in cache]
+    unscorable = sorted({Path(task[1][0]).name for key, task in todo if task[0] is evaluate_run_at
+                         and Path(task[1][0]).name in kept})
+    if unscorable:
+        raise FileNotFoundError(f"sweep {sweep.name!r}: runs {unscorable} in {root} were trained but their checkpoints "
+                                f"are not there and {EVALUATIONS} lacks outcomes this evaluation needs: train them "
+                                "again with `sweep` (the same command rebuilds the same runs), then evaluate")
     started = time.time()
     for k, result in completed([task for _, task in todo], jobs):
         cache[todo[k][0]] = result

@@ -213,3 +213,21 @@ def test_the_cli_evaluates_and_draws_the_sweeps_figure(local_sweep, tmp_path, ca
     figure = copy / "results.png"
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and not list(copy.glob("*.partial*"))
     assert f"wrote {figure}" in capsys.readouterr().out
+
+
+def test_a_sweep_shipped_without_checkpoints_is_tabulated_from_its_kept_outcomes(local_sweep, tmp_path):
+    root, _, _ = local_sweep
+    copy = tmp_path / "tiny"
+    shutil.copytree(root, copy)
+    tiny = sweeps.load(TINY)
+    scored = sweeps.evaluate(tiny, copy, jobs=1, log=lambda line: None)
+    for spec in tiny.runs:
+        shutil.rmtree(copy / spec.name / "checkpoints")                 # what git ships of a sweep
+        assert not sweeps.finished(spec, copy) and sweeps.trained_without_checkpoint(spec, copy / spec.name)
+    again = sweeps.evaluate(tiny, copy, jobs=1, log=lambda line: None)
+    assert again["evaluated_now"] == 0 and again["curves"] == scored["curves"] and again["missing"] == []
+    (copy / sweeps.EVALUATIONS).unlink()
+    with pytest.raises(FileNotFoundError, match="their checkpoints are not there"):
+        sweeps.evaluate(tiny, copy, jobs=1, log=lambda line: None)
+    sweeps.run(tiny, copy, backend="local", jobs=2, log=lambda line: None)     # `sweep` trains them again, whole
+    assert outcomes_of(copy) == outcomes_of(root) and all(sweeps.finished(s, copy) for s in tiny.runs)
