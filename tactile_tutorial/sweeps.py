@@ -94,6 +94,8 @@ class Sweep:
     include: tuple[str, ...] = ()
     also: tuple[dict, ...] = ()
     varied: tuple[str, ...] = ()
+    env: dict = field(default_factory=dict)
+    """the fixed env arguments of every run (``[env]``): the baselines play in them too."""
 
     @property
     def groups(self) -> list[str]:
@@ -145,6 +147,10 @@ def expand(config: dict, name: str = "sweep") -> Sweep:
             if not isinstance(touch, bool):
                 raise ValueError(f"sweep {name!r}: {where}.touch value {shown(touch)} is invalid: allowed: true or false")
     env, train = dict(config.get("env", {})), dict(config.get("train", {}))
+    owned = sorted({"touch", "object"} & set(env)) + sorted({"object"} & {k for g in grids for k in g})
+    if owned:
+        raise ValueError(f"sweep {name!r}: {owned} in [env] or a grid is invalid: allowed: touch in a grid (the arm), "
+                         "the objects as a TrainConfig field in [train] (objects = [...])")
     unknown = sorted(set(train) - TRAIN_FIELDS)
     if unknown:
         raise ValueError(f"sweep {name!r}: train keys {unknown} are invalid: allowed: the TrainConfig fields "
@@ -182,7 +188,7 @@ def expand(config: dict, name: str = "sweep") -> Sweep:
         raise ValueError(f"sweep {name!r}: include={shown(include)} is invalid: allowed: a list of folders holding "
                          "finished runs, e.g. [\"assets/checkpoints\"]")
     sweep = Sweep(config.get("name", name), tuple(specs), dict(config.get("evaluate", {})), grid, tuple(include),
-                  tuple(grids[1:]), varied)
+                  tuple(grids[1:]), varied, env)
     _evaluation_plan(sweep)           # a bad evaluate section is refused before anything trains
     return sweep
 
@@ -202,8 +208,9 @@ def load(path: str | Path) -> Sweep:
 def _env_defaults() -> dict:
     from tactile_tutorial.grasp_env import TactileGraspEnv
 
-    return {k: p.default for k, p in inspect.signature(TactileGraspEnv.__init__).parameters.items()
-            if p.default is not inspect.Parameter.empty}
+    defaults = {k: p.default for k, p in inspect.signature(TactileGraspEnv.__init__).parameters.items()
+                if p.default is not inspect.Parameter.empty}
+    return json.loads(json.dumps(defaults, default=str))      # as a config holds them: tuples are lists
 
 
 def same_config(a: dict, b: dict) -> bool:
@@ -402,6 +409,9 @@ def _evaluation_plan(sweep: Sweep) -> dict:
     for level in plan["noise_scales"]:
         check_number(f"sweep {sweep.name!r}: evaluate.noise_scales value", level, low=0, low_open=True, high=10)
     plan["noise_scales"] = [float(level) for level in plan["noise_scales"]]   # one key per level: "1.0", not "1"
+    if len(set(plan["noise_scales"])) != len(plan["noise_scales"]):
+        raise ValueError(f"sweep {sweep.name!r}: evaluate.noise_scales={shown(sweep.evaluate['noise_scales'])} is "
+                         "invalid: allowed: distinct levels (1 and 1.0 are one level)")
     from tactile_tutorial.noise import TactileNoise
     from tactile_tutorial.objects import OBJECT_NAMES
 
@@ -419,10 +429,12 @@ def _evaluation_plan(sweep: Sweep) -> dict:
         except (TypeError, ValueError) as exc:
             raise ValueError(f"sweep {sweep.name!r}: evaluate.conditions.{label}: {exc}") from None
     if plan["objects"] is not None and (not isinstance(plan["objects"], list)
+                                        or not all(isinstance(o, str) for o in plan["objects"])
                                         or not set(plan["objects"]) <= set(OBJECT_NAMES) or not plan["objects"]):
         raise ValueError(f"sweep {sweep.name!r}: evaluate.objects={shown(plan['objects'])} is invalid: allowed: a "
                          f"non-empty list of {list(OBJECT_NAMES)}")
-    if not isinstance(plan["baselines"], list) or not set(plan["baselines"]) <= set(BASELINE_KINDS):
+    if not isinstance(plan["baselines"], list) or not all(isinstance(b, str) for b in plan["baselines"]) \
+            or not set(plan["baselines"]) <= set(BASELINE_KINDS):
         raise ValueError(f"sweep {sweep.name!r}: evaluate.baselines={shown(plan['baselines'])} is invalid: allowed: "
                          f"a list of {list(BASELINE_KINDS)}")
     if plan["compare"] is not None and plan["compare"] not in sweep.groups:
@@ -432,8 +444,9 @@ def _evaluation_plan(sweep: Sweep) -> dict:
 
 
 def evaluate_run_at(run_dir: str, noise_scale: float, trials: int, objects: list, tactile_noise: dict | None) -> dict:
-    """A finished run's best checkpoint on ``trials`` seeds per object from ``seeds.SWEEP`` at ``noise_scale`` (and
-    optionally a tactile sensing condition): ``{object: [outcomes]}``."""
+    """A finished run's best checkpoint on ``trials`` seeds per object from ``seeds.SWEEP`` at ``noise_scale``, with
+    the tactile sensing condition ``tactile_noise`` (None: clean sensors, also for a run trained with noisy ones):
+    ``{object: [outcomes]}``."""
     from tactile_tutorial.evaluation import evaluate, load_policy
     from tactile_tutorial.grasp_env import TactileGraspEnv
 
@@ -444,9 +457,8 @@ def evaluate_run_at(run_dir: str, noise_scale: float, trials: int, objects: list
     state = runs.read_state(run)
     card = json.loads((run / runs.MODEL_CARD).read_text())
     config = state["config"]
-    env_kwargs = {**config["env_kwargs"], "noise_scale": noise_scale}
-    if tactile_noise is not None:
-        env_kwargs["tactile_noise"] = tactile_noise
+    # the condition replaces whatever sensing the run trained with: "clean" (None) is no tactile noise at all
+    env_kwargs = {**config["env_kwargs"], "noise_scale": noise_scale, "tactile_noise": tactile_noise}
     env = TactileGraspEnv(object=list(objects), touch=config["touch"], **env_kwargs)
     model = load_policy(run / card["checkpoint"], env, expected_digest=card["sha256"])
     return evaluate(model, env, list(objects), n_trials=trials, seed=seeds.SWEEP)
@@ -461,9 +473,10 @@ def probe_touched(episode: dict) -> bool:
     return bool((forces[phases == "probe"] > 0).any())
 
 
-def evaluate_baseline_at(kind: str, noise_scale: float, trials: int, objects: list) -> dict:
+def evaluate_baseline_at(kind: str, noise_scale: float, trials: int, objects: list, env: dict | None = None) -> dict:
     """A baseline (``BASELINE_KINDS``) at ``noise_scale`` on the sweep's seeds: ``{"success": {object: k}, "n"}``
-    (successes of ``trials``), and for the floor ``"probe_touched": {object: k}`` too."""
+    (successes of ``trials``), and for the floor ``"probe_touched": {object: k}`` too; ``env``: the sweep's fixed
+    env arguments (its ``[env]``), so the baselines play the runs' task."""
     from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
     from tactile_tutorial.grasp_env import TactileGraspEnv
     from tactile_tutorial.information import decoder_baseline
@@ -471,10 +484,10 @@ def evaluate_baseline_at(kind: str, noise_scale: float, trials: int, objects: li
 
     check_choice("evaluate_baseline_at: kind", kind, list(BASELINE_KINDS))
     if kind.startswith("decoder"):
-        rates = decoder_baseline(kind == "decoder_touch", n_eval=trials, seed=seeds.SWEEP, object=list(objects),
-                                 noise_scale=noise_scale)["success"]
+        rates = decoder_baseline(kind == "decoder_touch", n_eval=trials, seed=seeds.SWEEP,
+                                 **{**(env or {}), "object": list(objects), "noise_scale": noise_scale})["success"]
         return {"success": {o: int(round(rates[o] * trials)) for o in objects}, "n": trials}
-    env = TactileGraspEnv(object=list(objects), noise_scale=noise_scale)
+    env = TactileGraspEnv(**{**(env or {}), "object": list(objects), "noise_scale": noise_scale})
     policy = planned_pose_policy if kind == "floor" else oracle_policy
     success, touched = {}, {}
     for name in objects:
@@ -499,7 +512,7 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
     Per arm, training group (the grid point without arm and seed), condition and evaluation level: the pooled
     success with its Wilson interval and the per-seed means; per group (touch against no touch), the advantage
     with its two-level bootstrap interval and McNemar's paired p-value; with ``compare``, per arm, condition and
-    level, each group against the first value's group, and the difference of their drops from clean sensing."""
+    level, each group against the ``compare`` group, and the difference of their drops from clean sensing."""
     import numpy as np
 
     from tactile_tutorial.objects import OBJECT_NAMES
@@ -520,17 +533,21 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
     cache_path = root / EVALUATIONS
     cache = json.loads(cache_path.read_text()) if cache_path.exists() else {}
     digests = {s.name: json.loads((where[s.name] / runs.MODEL_CARD).read_text())["sha256"] for s in done}
-    policy_jobs = {_cache_key("policy", digests[s.name], level, conditions[label], plan["trials"], objects,
-                              seeds.SWEEP): (evaluate_run_at, (str(where[s.name]), level, plan["trials"], objects,
-                                                               conditions[label]))
-                   for s in done for level in plan["noise_scales"] for label in conditions
-                   if label == "clean" or s.touch}
-    baseline_jobs = {_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP):
-                     (evaluate_baseline_at, (kind, level, plan["trials"], objects))
+    policy_jobs, needs = {}, {}          # cache key -> task, and -> the run it scores
+    for s in done:
+        for level in plan["noise_scales"]:
+            for label in conditions:
+                if label == "clean" or s.touch:
+                    key = _cache_key("policy", digests[s.name], level, conditions[label], plan["trials"], objects,
+                                     seeds.SWEEP)
+                    policy_jobs[key] = (evaluate_run_at, (str(where[s.name]), level, plan["trials"], objects,
+                                                          conditions[label]))
+                    needs[key] = s.name
+    baseline_jobs = {_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP, sweep.env):
+                     (evaluate_baseline_at, (kind, level, plan["trials"], objects, sweep.env))
                      for kind in plan["baselines"] for level in plan["noise_scales"]}
     todo = [(key, task) for key, task in {**policy_jobs, **baseline_jobs}.items() if key not in cache]
-    unscorable = sorted({Path(task[1][0]).name for key, task in todo if task[0] is evaluate_run_at
-                         and Path(task[1][0]).name in kept})
+    unscorable = sorted({needs[key] for key, _ in todo if needs.get(key) in kept})
     if unscorable:
         raise FileNotFoundError(f"sweep {sweep.name!r}: runs {unscorable} in {root} were trained but their checkpoints "
                                 f"are not there and {EVALUATIONS} lacks outcomes this evaluation needs: train them "
@@ -607,7 +624,7 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
                         .setdefault(label, {})[level] = row
     for kind in plan["baselines"]:
         for level in plan["noise_scales"]:
-            result = cache[_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP)]
+            result = cache[_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP, sweep.env)]
             k, n = sum(result["success"].values()), result["n"] * len(objects)
             low, high = wilson_interval(k, n)
             entry = {"success": k / n, "low": low, "high": high, "n": n,

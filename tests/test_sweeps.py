@@ -231,3 +231,28 @@ def test_a_sweep_shipped_without_checkpoints_is_tabulated_from_its_kept_outcomes
         sweeps.evaluate(tiny, copy, jobs=1, log=lambda line: None)
     sweeps.run(tiny, copy, backend="local", jobs=2, log=lambda line: None)     # `sweep` trains them again, whole
     assert outcomes_of(copy) == outcomes_of(root) and all(sweeps.finished(s, copy) for s in tiny.runs)
+
+
+def test_clean_sensing_at_evaluation_is_clean_for_a_run_trained_with_noisy_sensors(local_sweep, tmp_path, monkeypatch):
+    import tactile_tutorial.grasp_env as grasp_env
+
+    root, _, _ = local_sweep
+    run = tmp_path / "noisy"
+    shutil.copytree(root / "touch_seed0", run)
+    state = json.loads((run / runs.STATE).read_text())
+    state["config"]["env_kwargs"] = {"tactile_noise": {"dead_fraction": 0.1}}
+    (run / runs.STATE).write_text(json.dumps(state))
+    built = []
+
+    class Stop(Exception):
+        pass
+
+    def record(**kwargs):
+        built.append(kwargs)
+        raise Stop
+
+    monkeypatch.setattr(grasp_env, "TactileGraspEnv", record)
+    for condition in (None, {"force_sigma": 0.5}):
+        with pytest.raises(Stop):
+            sweeps.evaluate_run_at(str(run), 1.0, 2, ["sphere"], condition)
+    assert [b["tactile_noise"] for b in built] == [None, {"force_sigma": 0.5}]   # replaced, never the training noise
