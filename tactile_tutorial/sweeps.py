@@ -638,7 +638,9 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
                "included": {s.name: str(where[s.name]) for s in done if where[s.name] != root / s.name},
                "missing": [s.name for s in sweep.runs if s not in done], "curves": curves, "advantage": advantage,
                "compare": plan["compare"], "contrasts": contrasts, "baselines": baselines,
-               "eval_time_s": round(time.time() - started, 1), "evaluated_now": len(todo)}
+               "eval_time_s": round(time.time() - started, 1), "evaluated_now": len(todo),
+               "train_wall_time_s": {s.name: json.loads((where[s.name] / runs.MODEL_CARD).read_text())["wall_time_s"]
+                                     for s in done}}
     runs.atomic_write_text(root / runs.RESULTS_JSON, json.dumps(results, indent=1))
     runs.atomic_write_text(root / runs.RESULTS_MD, markdown(results))
     log(f"evaluated {len(done)} runs at {len(plan['noise_scales'])} levels ({len(todo)} new evaluations) in "
@@ -679,6 +681,12 @@ def markdown(results: dict) -> str:
     lines = [f"# Sweep {results['sweep']}", "",
              f"{len(results['runs'])} runs; {results['trials_per_object']} trials per object ({', '.join(results['objects'])}) "
              f"on seeds {results['seeds']} per evaluation level (pose-noise scale x the env's noise).", ""]
+    walls = results.get("train_wall_time_s", {})
+    trained_here = [v for k, v in walls.items() if k not in results.get("included", {})]
+    if trained_here:
+        lines += [f"Training ({len(trained_here)} runs of this sweep, their model cards' wall times): "
+                  f"{min(trained_here) / 60:.1f} to {max(trained_here) / 60:.1f} min per run, "
+                  f"{sum(trained_here) / 3600:.1f} h of runs in all.", ""]
     if results.get("included"):
         lines += [f"Runs found in the include folders (not trained by this sweep): "
                   f"{', '.join(f'{k} = {v}' for k, v in results['included'].items())}.", ""]
