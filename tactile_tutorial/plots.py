@@ -399,6 +399,13 @@ def format_steps(ax, axis: str = "x"):
     return ax
 
 
+def group_label(group: str) -> str:
+    """A sweep group for a legend: ``"noise_scale=2.0"`` is "trained at 2.0x", others as they are."""
+    if group == "all":
+        return "all runs"
+    return f"trained at {group.split('=', 1)[1]}x" if group.startswith("noise_scale=") and "," not in group else group
+
+
 def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band: bool = True):
     """Success against the evaluation noise level from a sweep's ``results.json`` (``sweeps.evaluate``): one curve
     per arm and training group, with its Wilson band; groups as line styles, arms as colours. Returns ``ax``."""
@@ -412,7 +419,7 @@ def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band:
                 continue
             x = [level for level in levels if str(level) in row]
             cells = [row[str(level)] for level in x]
-            label = f"{'with' if arm == 'touch' else 'without'} touch" + ("" if group == "all" else f", {group}")
+            label = f"{'with' if arm == 'touch' else 'without'} touch" + ("" if group == "all" else f", {group_label(group)}")
             ax.plot(x, [c["success"] for c in cells], styles[k % len(styles)], marker="o", ms=3.5,
                     color=ARM_COLORS.get(arm), label=label)
             if band:
@@ -445,7 +452,7 @@ def sweep_advantage(ax, results: dict, groups=None, paper: float | None = None):
     interval (``results["advantage"]``); ``paper`` draws the paper's gap as a reference line. Returns ``ax``."""
     levels = [float(level) for level in results["noise_scales"]]
     names = [g for g in results["advantage"] if groups is None or g in groups]
-    width = 0.06 * (max(levels) - min(levels) or 1)
+    width = 0.025 * (max(levels) - min(levels) or 1)
     for k, group in enumerate(names):
         row = results["advantage"][group]
         x = [level for level in levels if str(level) in row]
@@ -454,7 +461,7 @@ def sweep_advantage(ax, results: dict, groups=None, paper: float | None = None):
         low = [100 * row[str(level)]["low"] for level in x]
         high = [100 * row[str(level)]["high"] for level in x]
         ax.errorbar([v + shift for v in x], y, yerr=[[a - b for a, b in zip(y, low)], [b - a for a, b in zip(y, high)]],
-                    fmt="o-", ms=4, capsize=3, lw=1.2, label=f"trained at {group}" if group != "all" else "all runs")
+                    fmt="o-", ms=4, capsize=3, lw=1.2, label=group_label(group))
     ax.axhline(0, color="0.3", lw=0.8)
     if paper is not None:
         ax.axhline(100 * paper, color="C3", ls="--", lw=1, label=f"the paper's gap ({100 * paper:.1f} points)")

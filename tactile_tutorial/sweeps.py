@@ -532,6 +532,9 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
         raise FileNotFoundError(f"no finished runs of sweep {sweep.name!r} in {root}: run `sweep` first")
     cache_path = root / EVALUATIONS
     cache = json.loads(cache_path.read_text()) if cache_path.exists() else {}
+    # eval_time_s sums the calls that scored something new since the outcomes began (kept across calls)
+    previous = root / runs.RESULTS_JSON
+    spent_before = json.loads(previous.read_text()).get("eval_time_s", 0.0) if cache and previous.exists() else 0.0
     digests = {s.name: json.loads((where[s.name] / runs.MODEL_CARD).read_text())["sha256"] for s in done}
     policy_jobs, needs = {}, {}          # cache key -> task, and -> the run it scores
     for s in done:
@@ -638,13 +641,13 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
                "included": {s.name: str(where[s.name]) for s in done if where[s.name] != root / s.name},
                "missing": [s.name for s in sweep.runs if s not in done], "curves": curves, "advantage": advantage,
                "compare": plan["compare"], "contrasts": contrasts, "baselines": baselines,
-               "eval_time_s": round(time.time() - started, 1), "evaluated_now": len(todo),
+               "eval_time_s": round(spent_before + (time.time() - started if todo else 0.0), 1), "evaluated_now": len(todo),
                "train_wall_time_s": {s.name: json.loads((where[s.name] / runs.MODEL_CARD).read_text())["wall_time_s"]
                                      for s in done}}
     runs.atomic_write_text(root / runs.RESULTS_JSON, json.dumps(results, indent=1))
     runs.atomic_write_text(root / runs.RESULTS_MD, markdown(results))
-    log(f"evaluated {len(done)} runs at {len(plan['noise_scales'])} levels ({len(todo)} new evaluations) in "
-        f"{results['eval_time_s']:.0f} s; wrote {root / runs.RESULTS_JSON} and {runs.RESULTS_MD}")
+    log(f"evaluated {len(done)} runs at {len(plan['noise_scales'])} levels ({len(todo)} new evaluations, "
+        f"{time.time() - started:.0f} s); wrote {root / runs.RESULTS_JSON} and {runs.RESULTS_MD}")
     return results
 
 
@@ -687,6 +690,9 @@ def markdown(results: dict) -> str:
         lines += [f"Training ({len(trained_here)} runs of this sweep, their model cards' wall times): "
                   f"{min(trained_here) / 60:.1f} to {max(trained_here) / 60:.1f} min per run, "
                   f"{sum(trained_here) / 3600:.1f} h of runs in all.", ""]
+    if results.get("eval_time_s"):
+        lines += [f"Evaluation: {results['eval_time_s'] / 60:.0f} min of wall time (two processes), summed over the "
+                  "calls that scored something new.", ""]
     if results.get("included"):
         lines += [f"Runs found in the include folders (not trained by this sweep): "
                   f"{', '.join(f'{k} = {v}' for k, v in results['included'].items())}.", ""]

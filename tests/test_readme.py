@@ -2,6 +2,8 @@
 import re
 from pathlib import Path
 
+import pytest
+
 README = (Path(__file__).parents[1] / "README.md").read_text()
 
 
@@ -56,3 +58,26 @@ def test_the_bad_input_count_is_the_documents():
     doc = (Path(__file__).parents[1] / "docs" / "bad_inputs.md").read_text()
     tried = re.search(r"\*\*Totals\*\* \(library and CLI\): (\d+) tried", doc).group(1)
     assert f"lists the {tried} bad inputs tried" in README
+
+
+def test_the_sweep_advantage_in_the_readme_is_the_shipped_results_md():
+    """The README quotes the noise sweep's advantage table as `sweep --evaluate` wrote it, verbatim."""
+    shipped = (Path(__file__).parents[1] / "assets" / "sweeps" / "noise" / "results.md").read_text()
+    quoted = README.split("<!-- sweep-advantage -->", 1)[1].split("<!-- /sweep-advantage -->", 1)[0].strip()
+    assert quoted.startswith("Touch minus no touch") and quoted in shipped
+    for number in ("8.2 to 15.9 min", "2.2 h of runs", "42 min of wall time"):
+        assert number in shipped, number                       # the times the README states come from it
+        assert number.split(" of")[0].split(" min")[0] in README
+
+
+def test_the_shipped_sweep_is_small_in_git():
+    """The README says the noise sweep's folder is under 1 MB in git: its cards, logs and outcomes, no checkpoints."""
+    import subprocess
+
+    root = Path(__file__).parents[1]
+    listed = subprocess.run(["git", "ls-files", "assets/sweeps/noise"], cwd=root, capture_output=True, text=True)
+    files = [root / name for name in listed.stdout.split()]
+    if not files:
+        pytest.skip("not a git checkout")
+    assert sum(f.stat().st_size for f in files) < 1_000_000 and not any("checkpoints" in f.parts for f in files)
+    assert "under 1 MB in git" in README

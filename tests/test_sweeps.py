@@ -181,6 +181,7 @@ def test_evaluate_keeps_its_outcomes_scores_baselines_and_contrasts_groups(local
     assert floor["n"] == 3 and 0 <= floor["probe_touched"] <= 1 and oracle["low"] <= oracle["success"] <= oracle["high"]
     again = sweeps.evaluate(sweep, folder, jobs=1, log=lambda line: None)
     assert again["evaluated_now"] == 0 and again["curves"] == first["curves"]
+    assert again["eval_time_s"] == first["eval_time_s"] > 0          # the time of the evaluations, kept
     text = (folder / runs.RESULTS_MD).read_text()
     assert "| baseline: oracle | | clean |" in text and "n_validation=3 vs n_validation=2" in text
     with pytest.raises(ValueError, match="evaluate.compare='seed' is invalid"):
@@ -190,13 +191,18 @@ def test_evaluate_keeps_its_outcomes_scores_baselines_and_contrasts_groups(local
 
 
 def test_further_grids_add_runs_and_name_them_by_what_varies():
-    sweep = sweeps.load(ROOT / "sweeps" / "sensing.toml")
+    config = {"grid": {"touch": [True], "seed": [0, 1, 2], "tactile_stride": [1, 2]},
+              "also": [{"touch": [True], "seed": [0, 1, 2], "tactile_stride": [1],
+                        "tactile_noise": [{"force_sigma": 0.25, "dead_fraction": 0.1, "gain_sigma": 0.25}]}]}
+    sweep = sweeps.expand(config, name="sensing")
     names = [s.name for s in sweep.runs]
     assert len(names) == 9 and "touch_seed2_tactile_stride2" in names
     noisy = [s for s in sweep.runs if "tactile_noise" in s.env_kwargs]
     assert len(noisy) == 3 and noisy[0].name == "touch_seed0_tactile_stride1_tactile_noise-dead_fraction0.1-force_sigma0.25-gain_sigma0.25"
     assert sweep.varied == ("tactile_stride", "tactile_noise")
     assert sweep.groups[:2] == ["tactile_stride=1", "tactile_stride=2"] and len(sweep.groups) == 3
+    shipped = sweeps.load(ROOT / "sweeps" / "sensing.toml")
+    assert [s.name for s in shipped.runs] == [n for n in names if "noise" not in n]
     with pytest.raises(ValueError, match="two runs would share the folder"):
         sweeps.expand({"grid": {"seed": [0]}, "also": [{"seed": [0]}]}, name="twice")
     with pytest.raises(ValueError, match=r"also\[0\].seed=1 is invalid"):
