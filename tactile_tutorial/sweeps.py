@@ -535,7 +535,8 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
     # eval_time_s sums the calls that scored something new since the outcomes began (kept across calls)
     previous = root / runs.RESULTS_JSON
     spent_before = json.loads(previous.read_text()).get("eval_time_s", 0.0) if cache and previous.exists() else 0.0
-    digests = {s.name: json.loads((where[s.name] / runs.MODEL_CARD).read_text())["sha256"] for s in done}
+    cards = {s.name: json.loads((where[s.name] / runs.MODEL_CARD).read_text()) for s in done}
+    digests = {name: card["sha256"] for name, card in cards.items()}
     policy_jobs, needs = {}, {}          # cache key -> task, and -> the run it scores
     for s in done:
         for level in plan["noise_scales"]:
@@ -642,8 +643,7 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
                "missing": [s.name for s in sweep.runs if s not in done], "curves": curves, "advantage": advantage,
                "compare": plan["compare"], "contrasts": contrasts, "baselines": baselines,
                "eval_time_s": round(spent_before + (time.time() - started if todo else 0.0), 1), "evaluated_now": len(todo),
-               "train_wall_time_s": {s.name: json.loads((where[s.name] / runs.MODEL_CARD).read_text())["wall_time_s"]
-                                     for s in done}}
+               "train_wall_time_s": {name: card["wall_time_s"] for name, card in cards.items()}}
     runs.atomic_write_text(root / runs.RESULTS_JSON, json.dumps(results, indent=1))
     runs.atomic_write_text(root / runs.RESULTS_MD, markdown(results))
     log(f"evaluated {len(done)} runs at {len(plan['noise_scales'])} levels ({len(todo)} new evaluations, "
