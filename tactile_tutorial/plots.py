@@ -399,11 +399,21 @@ def format_steps(ax, axis: str = "x"):
     return ax
 
 
+_GROUP_WORDS = {"noise_scale": "trained at {}x", "tactile_stride": "stride {}",
+                "tactile_noise": "trained with noisy sensors {}"}
+
+
 def group_label(group: str) -> str:
-    """A sweep group for a legend: ``"noise_scale=2.0"`` is "trained at 2.0x", others as they are."""
+    """A sweep group (``sweeps.group_of``: ``"key=value, key=value"``) for a legend: ``"noise_scale=2.0"`` is
+    "trained at 2.0x", ``"tactile_stride=2"`` "stride 2", a ``tactile_noise`` "trained with noisy sensors {...}";
+    other keys as they are."""
     if group == "all":
         return "all runs"
-    return f"trained at {group.split('=', 1)[1]}x" if group.startswith("noise_scale=") and "," not in group else group
+    parts = []
+    for part in group.split(", "):
+        key, _, value = part.partition("=")
+        parts.append(_GROUP_WORDS[key].format(value) if key in _GROUP_WORDS and value else part)
+    return ", ".join(parts)
 
 
 def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band: bool = True):
@@ -503,7 +513,7 @@ def condition_bars(ax, results: dict, level: str = "1.0", groups=None):
         cells = [by_group[group].get(label, {}).get(level) for label in labels]
         y = [c["success"] if c else np.nan for c in cells]
         err = [[c["success"] - c["low"] if c else 0 for c in cells], [c["high"] - c["success"] if c else 0 for c in cells]]
-        ax.bar(x + (k - (len(names) - 1) / 2) * width, y, width, yerr=err, capsize=2, label=group)
+        ax.bar(x + (k - (len(names) - 1) / 2) * width, y, width, yerr=err, capsize=2, label=group_label(group))
     ax.set_xticks(x, labels)
     ax.set(ylabel="success rate", ylim=(0, 1.05), xlabel="tactile sensing condition at evaluation")
     ax.legend(fontsize=7, loc="lower left")

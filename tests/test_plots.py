@@ -50,3 +50,11 @@ def test_episode_and_training_plots():
     fig.canvas.draw()
     assert c.get_legend_handles_labels()[1] and d.get_title() == "success"
     plt.close(fig)
+
+
+def test_sweep_group_labels_name_what_varies():
+    assert plots.group_label("noise_scale=2.0") == "trained at 2.0x"
+    assert plots.group_label("tactile_stride=2") == "stride 2"
+    assert plots.group_label("tactile_stride=1, tactile_noise={dead_fraction:0.1,force_sigma:0.25}") == \
+        "stride 1, trained with noisy sensors {dead_fraction:0.1,force_sigma:0.25}"
+    assert plots.group_label("n_epochs=4") == "n_epochs=4" and plots.group_label("all") == "all runs"

@@ -202,7 +202,9 @@ def test_further_grids_add_runs_and_name_them_by_what_varies():
     assert sweep.varied == ("tactile_stride", "tactile_noise")
     assert sweep.groups[:2] == ["tactile_stride=1", "tactile_stride=2"] and len(sweep.groups) == 3
     shipped = sweeps.load(ROOT / "sweeps" / "sensing.toml")
-    assert [s.name for s in shipped.runs] == [n for n in names if "noise" not in n]
+    shipped_names = [s.name for s in shipped.runs]          # the shipped file is this grid and one more noise mix
+    assert set(names) < set(shipped_names) and len(shipped_names) == 15 and len(shipped.groups) == 5
+    assert "touch_seed0_tactile_stride1_tactile_noise-dead_fraction0.1-force_sigma0.1-gain_sigma0.25" in shipped_names
     with pytest.raises(ValueError, match="two runs would share the folder"):
         sweeps.expand({"grid": {"seed": [0]}, "also": [{"seed": [0]}]}, name="twice")
     with pytest.raises(ValueError, match=r"also\[0\].seed=1 is invalid"):
