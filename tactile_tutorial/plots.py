@@ -499,9 +499,10 @@ def where_touch_pays(results: dict, paper: float | None = None, title: str | Non
     return fig
 
 
-def condition_bars(ax, results: dict, level: str = "1.0", groups=None):
+def condition_bars(ax, results: dict, level: str = "1.0", groups=None, reference: tuple[str, float] | None = None):
     """Success under each tactile sensing condition (``results["conditions"]``) per touch-arm group at one
-    evaluation level, with Wilson intervals. Returns ``ax``."""
+    evaluation level, with Wilson intervals; ``reference`` = (label, rate) draws a dashed line to compare with
+    (e.g. the no-touch arm, which no sensing condition changes). The legend sits under the axes. Returns ``ax``."""
     import numpy as np
 
     by_group = results["curves"]["touch"]
@@ -514,7 +515,9 @@ def condition_bars(ax, results: dict, level: str = "1.0", groups=None):
         y = [c["success"] if c else np.nan for c in cells]
         err = [[c["success"] - c["low"] if c else 0 for c in cells], [c["high"] - c["success"] if c else 0 for c in cells]]
         ax.bar(x + (k - (len(names) - 1) / 2) * width, y, width, yerr=err, capsize=2, label=group_label(group))
+    if reference is not None:
+        ax.axhline(reference[1], color="k", ls="--", lw=1, label=reference[0])
     ax.set_xticks(x, labels)
     ax.set(ylabel="success rate", ylim=(0, 1.05), xlabel="tactile sensing condition at evaluation")
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     return ax

@@ -58,3 +58,17 @@ def test_sweep_group_labels_name_what_varies():
     assert plots.group_label("tactile_stride=1, tactile_noise={dead_fraction:0.1,force_sigma:0.25}") == \
         "stride 1, trained with noisy sensors {dead_fraction:0.1,force_sigma:0.25}"
     assert plots.group_label("n_epochs=4") == "n_epochs=4" and plots.group_label("all") == "all runs"
+
+
+def test_condition_bars_draw_each_group_and_the_reference_line():
+    cell = {"success": 0.9, "low": 0.85, "high": 0.95}
+    results = {"conditions": {"clean": None, "dead_30": {"dead_fraction": 0.3}},
+               "curves": {"touch": {"tactile_stride=1": {"clean": {"1.0": cell}, "dead_30": {"1.0": cell}},
+                                    "tactile_stride=2": {"clean": {"1.0": cell}}}}}
+    fig, ax = plt.subplots()
+    plots.condition_bars(ax, results, reference=("no touch", 0.8))
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert sorted(labels) == ["no touch", "stride 1", "stride 2"]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["clean", "dead_30"]
+    assert any(line.get_ydata()[0] == 0.8 for line in ax.get_lines())
+    plt.close(fig)
