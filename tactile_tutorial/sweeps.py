@@ -691,8 +691,8 @@ def markdown(results: dict) -> str:
                   f"{min(trained_here) / 60:.1f} to {max(trained_here) / 60:.1f} min per run, "
                   f"{sum(trained_here) / 3600:.1f} h of runs in all.", ""]
     if results.get("eval_time_s"):
-        lines += [f"Evaluation: {results['eval_time_s'] / 60:.0f} min of wall time (two processes), summed over the "
-                  "calls that scored something new.", ""]
+        lines += [f"Evaluation: {results['eval_time_s'] / 60:.0f} min of wall time, summed over the calls that scored "
+                  "something new.", ""]
     if results.get("included"):
         lines += [f"Runs found in the include folders (not trained by this sweep): "
                   f"{', '.join(f'{k} = {v}' for k, v in results['included'].items())}.", ""]
