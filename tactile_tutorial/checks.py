@@ -21,20 +21,20 @@ def check_number(name: str, value, low: float | None = None, high: float | None 
 
     ``low`` is inclusive unless ``low_open``; ``high`` is inclusive. Booleans are not numbers here.
     """
-    kind = "an integer" if integer else "a finite number"
-    bounds = []
-    if low is not None:
-        bounds.append(f"{'>' if low_open else '>='} {low:g}")
-    if high is not None:
-        bounds.append(f"<= {high:g}" if not integer or abs(high) < 1e6 else f"<= {int(high):,}")
-    allowed = f"allowed: {kind}" + (" " + " and ".join(bounds) if bounds else "")
     ok = isinstance(value, numbers.Integral if integer else numbers.Real) and not isinstance(value, (bool, np.bool_))
     ok = ok and bool(np.isfinite(value))
     if ok and low is not None:
         ok = value > low if low_open else value >= low
     if ok and high is not None:
         ok = value <= high
-    if not ok:
+    if not ok:       # the message is built only now: checks sit on the env's per-step path
+        kind = "an integer" if integer else "a finite number"
+        bounds = []
+        if low is not None:
+            bounds.append(f"{'>' if low_open else '>='} {low:g}")
+        if high is not None:
+            bounds.append(f"<= {high:g}" if not integer or abs(high) < 1e6 else f"<= {int(high):,}")
+        allowed = f"allowed: {kind}" + (" " + " and ".join(bounds) if bounds else "")
         raise ValueError(f"{name}={shown(value)} is invalid: {allowed}")
 
 

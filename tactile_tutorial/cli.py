@@ -32,7 +32,7 @@ import time
 import typing
 from pathlib import Path
 
-from tactile_tutorial import runs, seeds, training
+from tactile_tutorial import grasp_env, runs, seeds, training
 from tactile_tutorial.extras import MissingExtra
 from tactile_tutorial.information import MIN_FIT
 from tactile_tutorial.parallel import map_tasks, one_thread
@@ -369,7 +369,7 @@ def cmd_evaluate(args) -> None:
         _fail(f"--touch {'on' if args.touch else 'off'} disagrees with {run_dir / runs.STATE}, whose run "
               f"was trained with touch {'on' if config['touch'] else 'off'}")
     # the run's own env arguments (an ablation's phases, pads or rewards), so the checkpoint meets its own task
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **config.get("env_kwargs", {}))
+    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **grasp_env.run_env_kwargs(config))
     card_path = run_dir / runs.MODEL_CARD  # a model card names the digest its checkpoint was evaluated with
     card = json.loads(card_path.read_text()) if card_path.exists() else {}
     expected = card.get("sha256") if run_dir / card.get("checkpoint", "") == checkpoint else None

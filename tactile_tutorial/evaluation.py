@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.grasp_env import TactileGraspEnv, recorded_physics
 from tactile_tutorial.rollout import as_policy, rollout
 from tactile_tutorial.checks import check_number
 from tactile_tutorial.extras import require
@@ -81,14 +81,22 @@ class ObservationMismatch(ValueError):
     """A checkpoint was loaded into an env whose observation it was not trained on."""
 
 
-def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: str | None = None) -> LearnedPolicy:
+class PhysicsMismatch(ValueError):
+    """A checkpoint was loaded into an env whose physics step is not the one it was trained at."""
+
+
+def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: str | None = None,
+                other_physics: bool = False) -> LearnedPolicy:
     """A trained policy for ``env`` from a checkpoint folder (or a run folder: its best checkpoint).
 
     Safe by construction: the checkpoint's files are checked against its manifest (and the manifest against
     ``expected_digest``, a model card's ``sha256``, when given) before anything is read; the policy is rebuilt
     from the run's config and only its weights are loaded (``torch.load(weights_only=True)``); the
     normalisation statistics are arrays (``np.load(allow_pickle=False)``). Nothing is unpickled, so a file from
-    someone else cannot run code. A wrong arm raises ``ObservationMismatch`` naming both shapes.
+    someone else cannot run code. A wrong arm raises ``ObservationMismatch`` naming both shapes; an env whose
+    physics step (``HandConfig.timestep``, ``frame_skip``) is not the one the run trained at raises
+    ``PhysicsMismatch`` (a run recorded without one trained at 2 ms x 20), unless ``other_physics=True``: build the
+    env with ``grasp_env.run_env_kwargs(config)`` from the run's ``state.json``, or say that another step is meant.
     """
     from tactile_tutorial import checkpoints
 
@@ -116,6 +124,15 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: s
             f"checkpoint {path.name} expects observations of shape {want} ({arm} arm) but the env gives "
             f"{got} (touch={env.unwrapped.touch}); {fix}")
     config = manifest["config"]
+    trained = recorded_physics(config)
+    meets = {"timestep": float(env.unwrapped.hand_config.timestep), "frame_skip": int(env.unwrapped.frame_skip)}
+    if not other_physics and (abs(trained["timestep"] - meets["timestep"]) > 1e-12
+                              or trained["frame_skip"] != meets["frame_skip"]):
+        raise PhysicsMismatch(
+            f"checkpoint {path.name} was trained at a {1000 * trained['timestep']:g} ms step x {trained['frame_skip']} "
+            f"substeps, but the env steps {1000 * meets['timestep']:g} ms x {meets['frame_skip']}; build the env with "
+            f"hand={{'timestep': {trained['timestep']:g}}}, frame_skip={trained['frame_skip']} (grasp_env.run_env_kwargs "
+            "of the run's config does it), or pass other_physics=True to evaluate it at another step on purpose")
     policy = sb3.common.policies.ActorCriticPolicy(
         gym_spaces.Box(-np.inf, np.inf, want, np.float32), gym_spaces.Box(-1.0, 1.0, tuple(manifest["action_shape"]),
                                                                           np.float32),

@@ -7,6 +7,8 @@ sensor design and its features), ``observation`` (the named slices) and ``reward
 """
 from __future__ import annotations
 
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
@@ -48,6 +50,38 @@ def control_substeps(timestep: float, frame_skip: int | None = None) -> int:
                          f"divides the {CONTROL_PERIOD:g} s control step (0.002, 0.004, 0.005, ...), or an explicit "
                          "frame_skip")
     return substeps
+
+
+LEGACY_PHYSICS = {"timestep": 0.002, "frame_skip": 20}
+"""the physics step of a run recorded before runs recorded theirs (no ``"physics"`` in its config): 2 ms x 20
+substeps, the only default there was until then (every run shipped in ``assets/sweeps``)."""
+
+
+def physics_of(env_kwargs: dict) -> dict:
+    """``{"timestep": s, "frame_skip": n}``: the physics step and substeps per control step that these env
+    arguments give at this version's defaults (``HandConfig.timestep``, ``control_substeps``)."""
+    hand = env_kwargs.get("hand")
+    hand = HandConfig() if hand is None else HandConfig.from_dict(hand)
+    return {"timestep": float(hand.timestep), "frame_skip": control_substeps(hand.timestep, env_kwargs.get("frame_skip"))}
+
+
+def recorded_physics(config: dict) -> dict:
+    """The physics step a recorded config (``TrainConfig.to_json``, e.g. ``state.json``'s) trained at:
+    its ``"physics"``, or ``LEGACY_PHYSICS`` for a record written before runs kept it."""
+    return dict(config.get("physics") or LEGACY_PHYSICS)
+
+
+def run_env_kwargs(config: dict) -> dict:
+    """The env arguments that rebuild a recorded run's env (its config from ``state.json``, a model card or a
+    checkpoint): its own, with the physics step it trained at written in (``hand.timestep``, ``frame_skip``),
+    so that a run meets its own physics whatever this version's default step is."""
+    physics = recorded_physics(config)
+    env = dict(config.get("env_kwargs", {}))
+    hand = env.get("hand")
+    env["hand"] = (dataclasses.replace(hand, timestep=physics["timestep"]) if isinstance(hand, HandConfig)
+                   else {**(hand or {}), "timestep": physics["timestep"]})
+    env["frame_skip"] = physics["frame_skip"]
+    return env
 
 
 class TactileGraspEnv(gym.Env):

@@ -122,7 +122,9 @@ class GraspPhysics:
 
     def finger_targets(self, per_finger) -> np.ndarray:
         """One (proximal, distal) pair of targets repeated for every finger."""
-        return np.tile(per_finger, len(self.hand.fingers))
+        targets = np.empty((len(self.hand.fingers), 2))
+        targets[:] = per_finger                      # np.tile's result, without its per-call overhead
+        return targets.reshape(-1)
 
     def set_finger_gain(self, fraction: float) -> None:
         """Finger actuators at ``fraction`` of their full position gain (the probe closes gently)."""

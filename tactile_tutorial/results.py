@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial import checkpoints, runs, seeds
+from tactile_tutorial import checkpoints, grasp_env, runs, seeds
 from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
 from tactile_tutorial.evaluation import PAPER_TABLE, evaluate, load_policy, success_rates, success_table
 from tactile_tutorial.grasp_env import TactileGraspEnv
@@ -34,11 +34,14 @@ SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
 def train_command(config: dict, out) -> str:
     """The ``train`` command line that reproduces a run from its saved config (for its model card)."""
     defaults = TrainConfig().to_json()
-    changed = {k: v for k, v in config.items() if k not in SET_BY_FLAGS and v != defaults.get(k)}
+    changed = {k: v for k, v in config.items() if k not in SET_BY_FLAGS and k != "physics" and v != defaults.get(k)}
     command = (f"python -m tactile_tutorial train --touch {'on' if config['touch'] else 'off'} "
                f"--seed {config['seed']} --steps {config['total_steps']} --out {out}")
-    if config.get("env_kwargs"):
-        command += f" --env-kwargs {shlex.quote(json.dumps(config['env_kwargs']))}"
+    env_kwargs = config.get("env_kwargs", {})
+    if grasp_env.physics_of(env_kwargs) != grasp_env.recorded_physics(config):
+        env_kwargs = grasp_env.run_env_kwargs(config)   # trained at a step that is no longer the default: pin it
+    if env_kwargs:
+        command += f" --env-kwargs {shlex.quote(json.dumps(env_kwargs))}"
     if changed:
         command += f" --train-kwargs {shlex.quote(json.dumps(changed))}"
     return command
@@ -81,7 +84,7 @@ def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES, test_trials: 
     ``test_trials``, on the test seeds; write its model card; return it."""
     card = training_card(run_dir)
     config = card["config"]
-    env = TactileGraspEnv(object=list(objects), touch=config["touch"], **config["env_kwargs"])
+    env = TactileGraspEnv(object=list(objects), touch=config["touch"], **grasp_env.run_env_kwargs(config))
     model = load_policy(run_dir / card["checkpoint"], env)
     card["evaluation"] = evaluate_split(model, env, objects, trials, seeds.EVALUATION)
     previous = json.loads((run_dir / runs.MODEL_CARD).read_text()) if (run_dir / runs.MODEL_CARD).exists() else {}

@@ -54,7 +54,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tactile_tutorial import checkpoints, runs, seeds
+from tactile_tutorial import checkpoints, grasp_env, runs, seeds, training
 from tactile_tutorial.checks import check_choice, check_number, shown
 from tactile_tutorial.training import ARM_TUNING, TrainConfig
 
@@ -214,15 +214,17 @@ def _env_defaults() -> dict:
 
 
 def same_config(a: dict, b: dict) -> bool:
-    """Whether two runs' configs (``TrainConfig.to_json()``) train the same run: equal, with env arguments at the
-    env's defaults counted as absent (``{"noise_scale": 1.0}`` is ``{}``)."""
+    """Whether two runs' configs (``TrainConfig.to_json()``) train the same run: equal, each with the physics
+    step it trained at written in (``training.same_run_config``: a record without one is 2 ms), and env
+    arguments at the env's defaults counted as absent (``{"noise_scale": 1.0}`` is ``{}``)."""
     defaults = _env_defaults()
 
     def plain(config: dict) -> dict:
-        env = {k: v for k, v in config.get("env_kwargs", {}).items() if not (k in defaults and defaults[k] == v)}
+        env = {k: v for k, v in grasp_env.run_env_kwargs(config).items()
+               if not (k in defaults and defaults[k] == v)}
         return {**config, "env_kwargs": env}
 
-    return plain(a) == plain(b)
+    return training.same_run_config(plain(a), plain(b))
 
 
 def finished_at(spec: RunSpec, run: str | Path) -> bool:
@@ -278,7 +280,6 @@ def locate(sweep: Sweep, root: str | Path) -> dict[str, Path]:
 def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None = None) -> dict:
     """Train (or resume) one run into ``root/<name>`` and write its model card (``results.training_card``; its
     command names ``command_root/<name>``, by default the folder itself); returns the summary line's numbers."""
-    from tactile_tutorial import training
     from tactile_tutorial.results import training_card
 
     run = Path(root) / spec.name
@@ -458,7 +459,7 @@ def evaluate_run_at(run_dir: str, noise_scale: float, trials: int, objects: list
     card = json.loads((run / runs.MODEL_CARD).read_text())
     config = state["config"]
     # the condition replaces whatever sensing the run trained with: "clean" (None) is no tactile noise at all
-    env_kwargs = {**config["env_kwargs"], "noise_scale": noise_scale, "tactile_noise": tactile_noise}
+    env_kwargs = {**grasp_env.run_env_kwargs(config), "noise_scale": noise_scale, "tactile_noise": tactile_noise}
     env = TactileGraspEnv(object=list(objects), touch=config["touch"], **env_kwargs)
     model = load_policy(run / card["checkpoint"], env, expected_digest=card["sha256"])
     return evaluate(model, env, list(objects), n_trials=trials, seed=seeds.SWEEP)
@@ -547,8 +548,10 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
                     policy_jobs[key] = (evaluate_run_at, (str(where[s.name]), level, plan["trials"], objects,
                                                           conditions[label]))
                     needs[key] = s.name
-    baseline_jobs = {_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP, sweep.env):
-                     (evaluate_baseline_at, (kind, level, plan["trials"], objects, sweep.env))
+    # the baselines play the sweep's [env] with its physics step written in: their kept outcomes name the step
+    played = grasp_env.run_env_kwargs({"env_kwargs": sweep.env, "physics": grasp_env.physics_of(sweep.env)})
+    baseline_jobs = {_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP, played):
+                     (evaluate_baseline_at, (kind, level, plan["trials"], objects, played))
                      for kind in plan["baselines"] for level in plan["noise_scales"]}
     todo = [(key, task) for key, task in {**policy_jobs, **baseline_jobs}.items() if key not in cache]
     unscorable = sorted({needs[key] for key, _ in todo if needs.get(key) in kept})
@@ -628,7 +631,7 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
                         .setdefault(label, {})[level] = row
     for kind in plan["baselines"]:
         for level in plan["noise_scales"]:
-            result = cache[_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP, sweep.env)]
+            result = cache[_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP, played)]
             k, n = sum(result["success"].values()), result["n"] * len(objects)
             low, high = wilson_interval(k, n)
             entry = {"success": k / n, "low": low, "high": high, "n": n,

@@ -24,7 +24,7 @@ import numpy as np
 from tactile_tutorial import runs, seeds
 from tactile_tutorial.evaluation import LearnedPolicy, success_rates
 from tactile_tutorial.extras import require
-from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.grasp_env import TactileGraspEnv, physics_of, recorded_physics, run_env_kwargs
 from tactile_tutorial.checks import check_number
 from tactile_tutorial.objects import PAPER_OBJECTS, object_names
 
@@ -124,7 +124,28 @@ class TrainConfig:
                              f"{unknown} (objects and touch are TrainConfig fields); allowed: {allowed}")
 
     def to_json(self) -> dict:
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
+        """The config as a run records it (``state.json``, the model card, every checkpoint): the fields, plus
+        ``"physics"``, the physics step its env arguments resolve to (``physics_of``), so that the record still
+        says what the run trained at after a default changes."""
+        fields = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
+        return {**fields, "physics": physics_of(self.env_kwargs)}
+
+    @classmethod
+    def from_json(cls, record: dict) -> "TrainConfig":
+        """The config a run recorded (``to_json``); its ``"physics"`` is derived, not a field, and is dropped:
+        build the run's env with ``run_env_kwargs(record)``, which keeps it."""
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in record.items() if k != "physics"})
+
+
+def same_run_config(a: dict, b: dict, ignore=()) -> bool:
+    """Whether two recorded configs (``TrainConfig.to_json``) train the same run: equal field by field (but
+    ``ignore``), their env arguments compared with the physics step each trained at written in
+    (``run_env_kwargs``): a record without ``"physics"`` is 2 ms x 20 (``LEGACY_PHYSICS``)."""
+    def plain(config: dict) -> dict:
+        return {**{k: v for k, v in config.items() if k not in ignore and k != "physics"},
+                "env_kwargs": run_env_kwargs(config)}
+
+    return plain(a) == plain(b)
 
 
 ARM_TUNING: dict[bool, dict] = {True: {}, False: {"normalize_observation": True}}
@@ -264,10 +285,11 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         runs.clear_run(out)
     saved = _resumable(out)
     out.mkdir(parents=True, exist_ok=True)
-    if saved is not None and {**saved["config"], "total_steps": None} != {**config.to_json(), "total_steps": None}:
-        asked = config.to_json()
-        differ = {k: (saved["config"].get(k), asked.get(k)) for k in sorted(set(asked) | set(saved["config"]))
-                  if k != "total_steps" and saved["config"].get(k) != asked.get(k)}
+    if saved is not None and not same_run_config(saved["config"], config.to_json(), ignore=("total_steps",)):
+        asked = {**config.to_json(), "physics": recorded_physics(config.to_json())}
+        before = {**saved["config"], "physics": recorded_physics(saved["config"])}
+        differ = {k: (before.get(k), asked.get(k)) for k in sorted(set(asked) | set(before))
+                  if k != "total_steps" and before.get(k) != asked.get(k)}
         raise ValueError(f"{out} holds a run with another config ({', '.join(f'{k}: saved {a!r}, asked {b!r}' for k, (a, b) in differ.items())}); "
                          "use a new folder, the same config (only total_steps may change), or overwrite=True (--overwrite)")
     venv = DummyVecEnv([make_env(config, i) for i in range(config.n_envs)])
@@ -407,8 +429,8 @@ def convert_run(run_dir: str | Path) -> Path:
     legacy = run_dir / "best.zip"
     if not legacy.exists():
         raise FileNotFoundError(f"{run_dir} holds no best.zip: nothing to convert")
-    config = TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in state["config"].items()})
-    env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
+    config = TrainConfig.from_json(state["config"])
+    env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **run_env_kwargs(state["config"]))
     folder = f"{runs.CHECKPOINTS}/{checkpoints.step_name(state['best_step'])}"
     meta = {"step": state["best_step"], "config": state["config"], "versions": state["versions"],
             "observation_shape": list(env.observation_space.shape), "action_shape": list(env.action_space.shape)}

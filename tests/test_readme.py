@@ -65,7 +65,7 @@ def test_the_sweep_advantage_in_the_readme_is_the_shipped_results_md():
     shipped = (Path(__file__).parents[1] / "assets" / "sweeps" / "noise" / "results.md").read_text()
     quoted = README.split("<!-- sweep-advantage -->", 1)[1].split("<!-- /sweep-advantage -->", 1)[0].strip()
     assert quoted.startswith("Touch minus no touch") and quoted in shipped
-    for number in ("8.2 to 15.9 min", "2.2 h of runs", "42 min of wall time"):
+    for number in ("8.2 to 15.9 min", "3.0 h of runs", "42 min of wall time"):
         assert number in shipped, number                       # the times the README states come from it
         assert number.split(" of")[0].split(" min")[0] in README
 
