@@ -41,7 +41,9 @@ from tactile_tutorial.sensor_comparison import WORTH_SEED, cost_rows, fidelity_r
 from tactile_tutorial.sensors import DESIGN_VARIANTS
 
 SHIPPED_DESIGN = {"design": "taxel_pad"}
-SHIPPED_RUN = Path("assets/checkpoints/touch_seed0")
+SHIPPED_RUN = Path("assets/sweeps/noise/touch_seed0_noise_scale1.0")
+"""the shipped design's row: touch seed 0 at the 2 ms step every design run here trained at (the run shipped in
+assets/checkpoints until issue 12 retrained those at 4 ms; its card, state and logs are kept there)."""
 """the shipped design's PPO run: the shipped touch arm, seed 0 (the same config as a design run would have but
 for the spelled-out default sensor)."""
 
@@ -73,7 +75,7 @@ def ppo_runs(variants: dict, root: Path, steps: int, jobs: int) -> dict:
     for label in pending:
         cmd = [sys.executable, "-m", "tactile_tutorial", "train", "--touch", "on", "--seed", "0", "--steps",
                str(steps), "--out", str(root / slug(label)), "--no-progress",
-               "--env-kwargs", json.dumps({"hand": {"sensor": variants[label]}})]
+               "--env-kwargs", json.dumps({"hand": {"sensor": variants[label], "timestep": 0.002}})]   # as SHIPPED_RUN
         while len([p for p, _ in running if p.poll() is None]) >= jobs:
             time.sleep(2)
         print("started:", " ".join(cmd[1:]), flush=True)
@@ -88,7 +90,8 @@ def ppo_runs(variants: dict, root: Path, steps: int, jobs: int) -> dict:
         if sensor["design"] == "no_sensor" or not finished(run):
             continue
         card = json.loads((run / runs.MODEL_CARD).read_text()) if (run / runs.MODEL_CARD).exists() else None
-        if card is None or card.get("sha256") != checkpoints.digest(runs.checkpoint_dir(run, "best")):
+        kept = card is not None and not (run / runs.CHECKPOINTS).exists()   # a run shipped without checkpoints
+        if card is None or not kept and card.get("sha256") != checkpoints.digest(runs.checkpoint_dir(run, "best")):
             card = evaluate_run(run, 100, OBJECT_NAMES, 0)
         rows[label] = {"run": str(run), "wall_time_s": card["wall_time_s"], "best_step": card["best_step"],
                        "best_validation": card["best_validation_success"],

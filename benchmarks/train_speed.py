@@ -33,14 +33,15 @@ runs only some sections (sb3 needs breakdown's run and runs it). Prints Markdown
    from measured unit costs (gradient step per batch size, policy forward per batch size) and the breakdown.
 4. **batched**: ``mujoco.rollout`` stepping 8 envs' scenes one control step (``frame_skip`` substeps) at a time,
    against the loop of ``mj_step`` calls that ``DummyVecEnv`` makes, with the final states compared.
-5. **ppo**: PPO timesteps per second (``PPO.learn``'s CPU and wall time) of the default against ``RECOMMENDED``
-   (``--ppo-alternatives``: also its 4 ms and 4.44 ms variants), ``training.train`` with the lever applied to every
-   training env, arms alternating over the rounds.
+5. **ppo**: PPO timesteps per second (``PPO.learn``'s CPU and wall time) at 2 ms x 20 (every run before issue 12)
+   against ``RECOMMENDED``, the 4 ms default (``--ppo-alternatives``: also 4.44 ms and 5 ms), ``training.train``
+   with the lever applied to every training env, arms alternating over the rounds.
 
 Since this benchmark was written, the library does the two code levers itself (``PhaseSchedule`` precomputes its
 lookups; ``GraspPhysics.step`` computes the sensors in the last substep only), so their rows now measure a no-op
 against a default that already has them, and the timestep is ``HandConfig(timestep=...)`` (the env's
-``frame_skip`` follows it); the levers here still write the timestep into the compiled models themselves.
+``frame_skip`` follows it); the levers here still write the timestep into the compiled models themselves, so
+the reference row is still 2 ms x 20 although the library's default is 4 ms x 10 since issue 12.
 
 Seeds (``tactile_tutorial.seeds.EXPERIMENTS`` on; never the test seeds): the instrumented run's training envs
 7,100,000 + i, its validation 7,200,000 (object k's shifted by ``VALIDATION_STAGGER``), lever episodes
@@ -591,14 +592,15 @@ def taxel_indices(model):
     return _TAXELS[id(model)][1:]
 
 
-RECOMMENDED = Lever("5 ms x 8 + memoized + last-substep sensors", timestep=0.005, cached_schedule=True,
-                    sensors_last=True)
-"""the physics (and env) of the recommended combination; section 5 trains with it."""
+RECOMMENDED = Lever("4 ms x 10 (the default since issue 12)", timestep=0.004)
+"""the physics of the library's default since issue 12 (the two code levers are the library's own now); section
+5 trains with it against the 2 ms step of every run before it. Until issue 12 chose 4 ms this was 5 ms x 8 + both
+code levers (the tables in docs/notes.md, "Where a training step's time goes", measured that)."""
 
 
 def default_levers():
     return [
-        Lever("today: 2 ms x 20, Euler, Newton"),
+        Lever("2 ms x 20 (the default before issue 12), Euler, Newton"),
         Lever("3.08 ms x 13", timestep=CONTROL_PERIOD / 13),
         Lever("4 ms x 10", timestep=0.004),
         Lever("4.44 ms x 9", timestep=CONTROL_PERIOD / 9),
@@ -947,7 +949,7 @@ def ppo_compare(steps, rounds, arms):
                     (training, "seeds", lambda _: seeds_with(TRAINING=SEED_PPO + 1000 * r))]):
                 model = training.train(config, out, progress_bar=False)
             times[title].append((model.num_timesteps / clock["cpu"], model.num_timesteps / clock["wall"]))
-    print(f"## 5. PPO throughput, today against the recommendation\n\n`training.train` (touch arm, {steps:,} steps, no "
+    print(f"## 5. PPO throughput, the 2 ms step against the 4 ms default\n\n`training.train` (touch arm, {steps:,} steps, no "
           f"validation, training envs with the lever written into every scene), {rounds} round(s), arms alternating, "
           f"best round; timesteps per second of `PPO.learn`.\n")
     print("| config | timesteps/s (CPU) | timesteps/s (wall) | ratio (CPU) | ratio (wall) |\n|---|---|---|---|---|")
@@ -959,11 +961,9 @@ def ppo_compare(steps, rounds, arms):
     print()
 
 
-PPO_ARMS = [("today", Lever("today"), {}), (RECOMMENDED.name, RECOMMENDED, {})]
+PPO_ARMS = [("2 ms x 20 (the default before issue 12)", Lever("2 ms x 20"), {}), (RECOMMENDED.name, RECOMMENDED, {})]
 PPO_ALTERNATIVES = [(f"alternative: {lever.name}", lever, {}) for lever in (
-    Lever("4 ms x 10 + memoized + last-substep sensors", timestep=0.004, cached_schedule=True, sensors_last=True),
-    Lever("4.44 ms x 9 + memoized + last-substep sensors", timestep=CONTROL_PERIOD / 9, cached_schedule=True,
-          sensors_last=True))]
+    Lever("4.44 ms x 9", timestep=CONTROL_PERIOD / 9), Lever("5 ms x 8", timestep=0.005))]
 
 
 def main():

@@ -38,7 +38,7 @@ from tactile_tutorial.information import MIN_FIT
 from tactile_tutorial.parallel import map_tasks, one_thread
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.results import (BASELINES, SET_BY_FLAGS, TEST_BASELINES, baseline_row, evaluate_run,
-                                      write_results)
+                                      runs_physics, write_results)
 from tactile_tutorial.training import TrainConfig
 
 PROG = "python -m tactile_tutorial"
@@ -403,6 +403,7 @@ def cmd_reproduce(args) -> None:
     if args.overwrite:
         for spec in sweep.runs:
             runs.clear_run(out / spec.name)
+            (out / f"{spec.name}.log").unlink(missing_ok=True)   # its log goes with it
     started = time.time()
     summaries = sweeps.run(sweep, out, backend="local", jobs=args.jobs, log=lambda line: print(line, flush=True))
     args.train_time = time.time() - started
@@ -423,12 +424,17 @@ def cmd_results(args) -> None:
     found = sorted(p for p in out.glob("*_seed*") if (p / runs.STATE).exists())
     if not found:
         _fail(f"no trained runs (folders *_seed* with a {runs.STATE}) in {out}")
+    try:   # one step for the runs, and the baselines play it
+        physics = runs_physics([runs.read_state(run)["config"] for run in found])
+    except ValueError as exc:
+        _fail(f"--out {out}: {exc}")
     started = time.time()
     # independent, seeded jobs: the runs first (the longest), then the baselines on each split
     tasks = [(evaluate_run, (run, args.trials, OBJECT_NAMES, args.test_trials)) for run in found]
-    tasks += [(baseline_row, (label, args.trials, seeds.EVALUATION, args.decoder_fit)) for label in BASELINES]
+    tasks += [(baseline_row, (label, args.trials, seeds.EVALUATION, args.decoder_fit, physics)) for label in BASELINES]
     if args.test_trials:
-        tasks += [(baseline_row, (label, args.test_trials, seeds.TEST, args.decoder_fit)) for label in TEST_BASELINES]
+        tasks += [(baseline_row, (label, args.test_trials, seeds.TEST, args.decoder_fit, physics))
+                  for label in TEST_BASELINES]
     done = map_tasks(tasks, args.jobs)
     cards = done[:len(found)]
     baselines = dict(zip(BASELINES, done[len(found):len(found) + len(BASELINES)]))
@@ -437,17 +443,22 @@ def cmd_results(args) -> None:
     else:  # the cards keep their test evaluations: keep the baselines scored on the same test seeds with them
         test_baselines = _previous_test_baselines(out, cards)
     eval_time = time.time() - started
-    write_results(out, cards, baselines, train_time=getattr(args, "train_time", None),
-                  eval_time=eval_time, total_time=time.time() - started, test_baselines=test_baselines)
+    train_time = getattr(args, "train_time", None)    # reproduce's training, when it trained
+    write_results(out, cards, baselines, train_time=train_time, eval_time=eval_time,
+                  total_time=(train_time or 0) + time.time() - started, test_baselines=test_baselines)
 
 
 def _previous_test_baselines(out: Path, cards: list[dict]) -> dict | None:
     """The last ``results`` run's test-seed baselines, if they were scored on the seeds the cards' kept test
     evaluations use (else ``None``: the test table is then written without baseline rows)."""
     path = out / runs.RESULTS_JSON
-    previous = json.loads(path.read_text()).get("test", {}) if path.exists() else {}
+    before = json.loads(path.read_text()) if path.exists() else {}
+    previous = before.get("test", {})
     same = [(c["test"]["seeds"], c["test"]["trials_per_object"]) for c in cards if "test" in c]
-    if previous.get("baselines") and same and set(same) == {(previous["seeds"], previous["trials_per_object"])}:
+    # a results.json without "physics" was written when every run was 2 ms (grasp_env.LEGACY_PHYSICS)
+    step = before.get("physics") or grasp_env.LEGACY_PHYSICS
+    if previous.get("baselines") and same and set(same) == {(previous["seeds"], previous["trials_per_object"])} \
+            and step == runs_physics(cards):
         return previous["baselines"]
     return None
 
@@ -495,9 +506,18 @@ def tabulate(out: Path) -> None:
     """Rewrite the tables from the model cards (each checked against its checkpoint) and the baselines of the last
     ``results`` run, evaluating nothing: for a change to the tables' statistics or layout."""
     previous, cards = runs.load_runs(out)
-    write_results(out, [c for arm in cards.values() for c in arm.values()], previous["baselines"],
-                  train_time=previous.get("train_time_s"), eval_time=previous["eval_time_s"],
-                  total_time=previous["total_time_s"], test_baselines=previous.get("test", {}).get("baselines"))
+    cards = [c for arm in cards.values() for c in arm.values()]
+    try:
+        physics = runs_physics(cards)
+    except ValueError as exc:
+        _fail(f"--out {out}: {exc}")
+    if (previous.get("physics") or grasp_env.LEGACY_PHYSICS) != physics:   # absent: written when all runs were 2 ms
+        _fail(f"--out {out}: its baselines were played at {previous.get('physics') or grasp_env.LEGACY_PHYSICS}, its runs "
+              f"trained at {physics}: run `results` (without --tabulate) to play the baselines again")
+    train_time = previous.get("train_time_s")
+    write_results(out, cards, previous["baselines"], train_time=train_time, eval_time=previous["eval_time_s"],
+                  total_time=(train_time or 0) + previous["eval_time_s"],
+                  test_baselines=previous.get("test", {}).get("baselines"))
 
 
 # ---------------------------------------------------------------------------------------------------- parser

@@ -173,7 +173,7 @@ class TactileGraspEnv(gym.Env):
     ``release_steps``, ``recenter_steps``, ``grasp_steps``, ``lift_steps``, ``hand_phases`` and
     ``finger_phases`` (where the hand and finger actions act), ``probe_gain``, ``reward`` (a ``RewardConfig``
     or a dict of term scales), ``frame_skip`` (physics steps per control step; None: the 40 ms control step
-    ``CONTROL_PERIOD`` over the hand's ``timestep``, 20 at the default 2 ms), ``max_hand_step``, ``max_yaw_step``, ``max_finger_step``,
+    ``CONTROL_PERIOD`` over the hand's ``timestep``, 10 at the default 4 ms), ``max_hand_step``, ``max_yaw_step``, ``max_finger_step``,
     ``lift_height``, ``success_height``, ``workspace``, ``grasp_height_offset``, ``table_clearance`` (m, or
     None), ``hold_joints`` (keep the probe's finger angles in the observation; False is the ablation),
     ``render_mode`` ("rgb_array"), ``hand`` (a ``HandConfig`` or a dict of its fields), ``tactile_noise``

@@ -115,13 +115,14 @@ class HandConfig:
     impratio: float = 1.0
     """MuJoCo's ``opt.impratio``, friction-to-normal impedance ratio (> 0): 1 is MuJoCo's default and the shipped
     runs'; larger values make friction stiffer (less creep, notebook 03)."""
-    timestep: float = 0.002
+    timestep: float = 0.004
     """the physics step (s, ``opt.timestep``). The env's control step stays 40 ms: its ``frame_skip`` follows
-    (20 substeps at 2 ms, the shipped runs'; 8 at 5 ms). Up to 5 ms the taxel spring stays stable (h omega 1.41
-    < 2, notebook 01) and the oracle grasps every object, and the grasp runs 1.9x faster; 6.67 ms broke the
-    capsule (``benchmarks/train_speed.py``). But the task changes: six runs retrained at 5 ms by ``reproduce``
-    validated lower and lost 1.4 points of touch success on seeds 0-99 (the sphere 93 %, the cuboid 96 %), so
-    the default stays 2 ms (``docs/notes.md``, issue 12)."""
+    (10 substeps at 4 ms, the shipped runs'; 20 at 2 ms, the step of every run trained before issue 12, which
+    each run's config records as ``"physics"``). 4 ms kept the 2 ms task for the touch arm: six runs per step
+    agreed pooled within a point, as did validation, the floor and the oracle (the no-touch arm lost on the
+    sphere, one seed most), with PPO 1.3-1.5x faster (``env.step`` 1.6-1.7x); 5 ms did not (touch success on
+    seeds 0-99 fell 1.4 points, the floor moved) and 6.67 ms broke the capsule (``docs/notes.md``, issue 12).
+    The taxel spring stays stable: h omega = 1.13 < 2 (notebook 01)."""
 
     def __post_init__(self):
         object.__setattr__(self, "sensor", sensor_from_dict(self.sensor))

@@ -107,15 +107,19 @@ to the true pose first), and each arm's decoder (``information.decoder_baseline`
 nearest-neighbour decoding of that arm's observation; a baseline, not a bound)."""
 
 
-def baseline_row(label: str, trials: int, first_seed: int = seeds.EVALUATION, n_fit: int = 600) -> dict[str, float]:
-    """Success per object of the baseline ``label`` (a key of ``BASELINES``) on ``trials`` seeds per object."""
+def baseline_row(label: str, trials: int, first_seed: int = seeds.EVALUATION, n_fit: int = 600,
+                 physics: dict | None = None) -> dict[str, float]:
+    """Success per object of the baseline ``label`` (a key of ``BASELINES``) on ``trials`` seeds per object, at
+    the physics step ``physics`` (``{"timestep", "frame_skip"}``, the runs' ``grasp_env.recorded_physics``;
+    None: this version's default)."""
     if label not in BASELINES:
         raise ValueError(f"baseline_row: label={label!r} is invalid: allowed: one of {list(BASELINES)}")
     kind = BASELINES[label]
+    step = {} if physics is None else grasp_env.run_env_kwargs({"physics": physics})
     if kind.startswith("decoder"):
         return decoder_baseline(kind == "decoder_touch", n_fit=n_fit, n_eval=trials, seed=first_seed,
-                                object=list(OBJECT_NAMES))["success"]
-    env = TactileGraspEnv(object=list(OBJECT_NAMES))
+                                object=list(OBJECT_NAMES), **step)["success"]
+    env = TactileGraspEnv(object=list(OBJECT_NAMES), **step)
     policy = planned_pose_policy if kind == "floor" else oracle_policy
     return success_rates(policy, env, OBJECT_NAMES, trials, seed=first_seed)
 
@@ -156,9 +160,8 @@ def arm_summary(cards: list[dict], split: str) -> dict:
         k = sum(sum(c[split]["outcomes"][name]) for c in cards)
         n = sum(len(c[split]["outcomes"][name]) for c in cards)
         per_object[name] = {"mean": float(np.mean(rates)), "sd": float(np.std(rates)), "per_seed": rates,
-                            "pooled_ci": wilson_interval(k, n), "k": k, "n": n}
-        if split != "evaluation":  # the paper-style table keeps its mean ± sd cells
-            per_object[name]["bootstrap_ci"] = bootstrap_interval(outcome_matrix(cards, (name,), split))
+                            "pooled_ci": wilson_interval(k, n), "k": k, "n": n,
+                            "bootstrap_ci": bootstrap_interval(outcome_matrix(cards, (name,), split))}
     return per_object
 
 
@@ -181,11 +184,25 @@ def paired_sentence(pr: dict) -> str:
             f"{100 * pr['difference'][1]:+.1f} points.")
 
 
+def runs_physics(cards_or_configs: list[dict]) -> dict:
+    """The one physics step a set of runs trained at (their model cards' or states' ``config``, through
+    ``grasp_env.recorded_physics``); raises ``ValueError`` naming the steps if they differ: runs of two steps
+    are two experiments, not one table."""
+    configs = [c.get("config", c) for c in cards_or_configs]
+    steps = {json.dumps(grasp_env.recorded_physics(c), sort_keys=True) for c in configs}
+    if len(steps) != 1:
+        raise ValueError(f"runs of {len(steps)} physics steps ({', '.join(sorted(steps))}) cannot share one table: "
+                         "allowed: runs of one step in a folder (each run's state.json records its own)")
+    return json.loads(steps.pop())
+
+
 def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eval_time, total_time,
                   test_baselines: dict | None = None) -> dict:
     """The comparison tables across seeds, beside the paper's and the baselines, as JSON and Markdown: the
-    paper-style table, and the test table when every card has a ``test`` evaluation."""
-    results = {"arms": {}, "paper": PAPER_TABLE, "baselines": baselines,
+    paper-style table, and the test table when every card has a ``test`` evaluation. Every card must share one
+    physics step (``runs_physics``); the baselines were played at it."""
+    physics = runs_physics(cards)
+    results = {"arms": {}, "paper": PAPER_TABLE, "baselines": baselines, "physics": physics,
                "train_time_s": None if train_time is None else round(train_time),
                "eval_time_s": round(eval_time), "total_time_s": round(total_time),
                "trials_per_object": cards[0]["evaluation"]["trials_per_object"],
@@ -209,7 +226,8 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
     lines = [f"Success over {results['trials_per_object']} seeded trials per object (seeds 0..."
              f"{results['trials_per_object'] - 1}, the paper-style table: design variants were compared on these "
              f"seeds); PPO rows: mean ± sd over training seeds {results['seeds']}, best checkpoint by validation "
-             "seeds.", "", header, "|---" * (len(OBJECT_NAMES) + 1) + "|"]
+             f"seeds. Physics: a {1000 * physics['timestep']:g} ms step, {physics['frame_skip']} per control step, "
+             "for the runs and the baselines.", "", header, "|---" * (len(OBJECT_NAMES) + 1) + "|"]
 
     def pct(value):
         return "" if value is None else f"{value:.0%}"
@@ -221,6 +239,11 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
         lines.append(f"| {label} | " + " | ".join(pct(PAPER_TABLE[arm].get(n)) for n in OBJECT_NAMES) + " |")
     for label, row in baselines.items():
         lines.append(f"| {label} | " + " | ".join(pct(row[n]) for n in OBJECT_NAMES) + " |")
+    lines.append("\nPer object, two-level bootstrap 95 % intervals of the PPO rows (training runs and evaluation seeds "
+                 "resampled): " + "; ".join(
+                     f"{label} " + ", ".join(f"{n} {results['arms'][arm][n]['bootstrap_ci'][0]:.1%}–"
+                                             f"{results['arms'][arm][n]['bootstrap_ci'][1]:.1%}" for n in OBJECT_NAMES)
+                     for arm, label in (("touch", "touch"), ("no_touch", "no touch"))) + ".")
     c = results["touch_vs_no_touch"]
     lines.append(f"\nPooled over objects and seeds: touch {k_t}/{n_t}, no touch {k_n}/{n_n}; one-sided Fisher "
                  f"p = {c['p_fisher']:.2g}, two-proportion z = {c['z']:.2f}, p = {c['p_two_proportion']:.2g} (these "

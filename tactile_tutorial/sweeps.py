@@ -3,6 +3,7 @@
 A sweep is a small TOML file (``sweeps/noise.toml``)::
 
     steps = 250000                      # every run's budget
+    include = ["assets/checkpoints"]    # folders of finished runs that stand for grid points (optional)
     [grid]                              # every combination is one run
     touch = [true, false]
     seed = [0, 1, 2]
@@ -13,7 +14,6 @@ A sweep is a small TOML file (``sweeps/noise.toml``)::
     tactile_noise = [{dead_fraction = 0.1}]
     [env]                               # fixed env arguments of every run
     [train]                             # fixed TrainConfig fields of every run
-    include = ["assets/checkpoints"]    # folders of finished runs that stand for grid points (optional)
     [evaluate]                          # what ``sweep --evaluate`` scores every finished run on
     noise_scales = [0.25, 0.5, 1.0, 2.0, 3.0]
     trials = 100
@@ -25,10 +25,10 @@ A sweep is a small TOML file (``sweeps/noise.toml``)::
 ``expand`` turns it into ``RunSpec``s, each the existing ``training.train`` path with the arm's own tuning
 (``training.ARM_TUNING``) into ``<root>/<name>``. ``run`` trains what is not finished: a run whose folder holds a
 finished ``state.json`` and a model card naming its best checkpoint's sha256 is skipped, so a killed sweep
-resumes (an interrupted run resumes from its checkpoint). A grid point whose run already exists elsewhere (the
-shipped runs are the 1x level of the noise sweep) is found in the ``include`` folders: a finished run there with
-the same config (env arguments at their defaults count as absent) stands for it and is not trained again
-(``locate``). Backends:
+resumes (an interrupted run resumes from its checkpoint). A grid point whose run already exists elsewhere is found in
+the ``include`` folders (a top-level key, before the tables): a finished run there with the same config (env
+arguments at their defaults count as absent; the physics step each run records is part of it) stands for it and
+is not trained again (``locate``). Backends:
 
 - ``"local"`` (the default; needs nothing running): a process pool, one training process per core;
 - ``"ray"``: each run a Ray task with one CPU (``ray.init(address=...)``: ``"auto"`` or ``"HOST:PORT"`` joins
@@ -295,7 +295,7 @@ def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None =
                 print(f"{run} was shipped without its checkpoints: training it again from the start", flush=True)
                 runs.clear_run(run)
             training.train(spec.config(), run, progress_bar=False)
-            print(f"trained {run}", flush=True)
+            print(f"trained {spec.name}", flush=True)        # not the folder: it would name this machine's path
         card = training_card(run, Path(command_root) / spec.name if command_root else None)
         runs.atomic_write_text(run / runs.MODEL_CARD, json.dumps(card, indent=1))
         return summarize(spec, run, started, trained=True)

@@ -37,9 +37,9 @@ class TrainConfig:
     seed: int = 0
     """seeds PPO, the policy's initial weights and every training env."""
     total_steps: int = 250_000
-    """environment steps (rounded up to whole rollouts: 253,952): a run takes under 10 minutes here with two
-    side by side; at 300k the touch arm's best checkpoint came at 150k-200k and the no-touch arm gained one
-    validation episode in 100 after 250k (docs/notes.md)."""
+    """environment steps (rounded up to whole rollouts: 253,952): a run took 7-9.5 minutes here at the 4 ms step,
+    two side by side (the machine's speed varies); at 300k the touch arm's best checkpoint came at 150k-200k and
+    the no-touch arm gained one validation episode in 100 after 250k (docs/notes.md)."""
     objects: tuple[str, ...] = PAPER_OBJECTS
     """objects sampled per episode during training."""
     n_envs: int = 8
@@ -152,8 +152,8 @@ ARM_TUNING: dict[bool, dict] = {True: {}, False: {"normalize_observation": True}
 """each arm's own changes to ``TrainConfig`` (``reproduce`` trains with them), chosen on validation seeds
 (``docs/notes.md``); both arms share everything else. The no-touch arm reads the pose error from finger
 joint angles that vary by a few hundredths of a radian: with its observation normalised, its seed-0
-validation success at 100k steps rose from 0.66 to 0.97, and its test success from 47/98/82/46/99 % to
-90/99/93/94/100 % (3 seeds). The touch arm's taxel features are of order one; it reaches 96-100 % without."""
+validation success at 100k steps rose from 0.66 to 0.97, and its success on seeds 0-99 from 47/98/82/46/99 %
+to 90/99/93/94/100 % (3 seeds, at the 2 ms step of then; the 4 ms runs shipped since: 89/99/94/87/100 %). The touch arm's taxel features are of order one; it reaches 96-100 % without."""
 
 
 def make_env(config: TrainConfig, index: int = 0):

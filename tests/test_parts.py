@@ -1,6 +1,7 @@
 """The grasp task's parts, each on its own: schedule, pose noise, reward, observation, sensors, physics,
 rollout and recorders, the run folder, statistics and learning curves."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -264,7 +265,9 @@ def test_the_shipped_runs_paired_comparison_is_mcnemar_on_their_cards():
 
     _, cards = runs.load_runs("assets/checkpoints")
     paired = paired_comparison([c for arm in cards.values() for c in arm.values()])
-    assert (paired["a_only"], paired["b_only"]) == (53, 5) and paired["p_exact"] < 1e-9
+    shipped = json.loads(Path("assets/checkpoints/results.json").read_text())["paired"]
+    assert (paired["a_only"], paired["b_only"]) == (shipped["a_only"], shipped["b_only"])  # the table is its cards'
+    assert paired["a_only"] > 5 * paired["b_only"] and paired["p_exact"] < 1e-9          # touch wins, decisively
     assert paired["difference"][0] > 0
 
 

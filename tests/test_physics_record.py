@@ -97,3 +97,13 @@ def test_a_run_recorded_without_a_step_resumes_only_at_2_ms(tmp_path):
     train(TrainConfig(touch=False, seed=0, env_kwargs={"hand": {"timestep": 0.002}}, **{**TINY, "total_steps": 512}),
           run, progress_bar=False)                        # the same physics: it resumes
     assert json.loads((run / "state.json").read_text())["steps"] == 512
+
+
+def test_one_table_holds_runs_of_one_step():
+    from tactile_tutorial.results import runs_physics
+
+    at = {ts: TrainConfig(env_kwargs={"hand": {"timestep": ts}}).to_json() for ts in (0.002, 0.004)}
+    assert runs_physics([{"config": at[0.004]}, at[0.004]]) == {"timestep": 0.004, "frame_skip": 10}
+    assert runs_physics([legacy(TrainConfig()), at[0.002]]) == LEGACY_PHYSICS      # an old record is 2 ms
+    with pytest.raises(ValueError, match="runs of 2 physics steps .* cannot share one table"):
+        runs_physics([at[0.002], at[0.004]])

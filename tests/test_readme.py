@@ -71,7 +71,7 @@ def test_the_sweep_advantage_in_the_readme_is_the_shipped_results_md():
 
 
 def test_the_shipped_sweep_is_small_in_git():
-    """The README says the noise sweep's folder is under 1 MB in git: its cards, logs and outcomes, no checkpoints."""
+    """The README says the noise sweep's folder is about 1 MB in git: its cards, logs and outcomes, no checkpoints."""
     import subprocess
 
     root = Path(__file__).parents[1]
@@ -79,5 +79,25 @@ def test_the_shipped_sweep_is_small_in_git():
     files = [root / name for name in listed.stdout.split()]
     if not files:
         pytest.skip("not a git checkout")
-    assert sum(f.stat().st_size for f in files) < 1_000_000 and not any("checkpoints" in f.parts for f in files)
-    assert "under 1 MB in git" in README
+    assert sum(f.stat().st_size for f in files) < 1_100_000 and not any("checkpoints" in f.parts for f in files)
+    assert "about 1 MB in git" in README
+
+
+def test_what_this_shows_quotes_the_shipped_paper_style_table():
+    """The first bullets of "What this shows" quote results.json's paper-style rows and paired test."""
+    import json
+    import re
+
+    results = json.loads((Path(__file__).parents[1] / "assets" / "checkpoints" / "results.json").read_text())
+    flat = re.sub(r"\s+", " ", README)
+    arms, paired = results["arms"], results["paired"]
+    pooled = {arm: sum(v["k"] for v in arms[arm].values()) / sum(v["n"] for v in arms[arm].values()) for arm in arms}
+    assert f"Pooled over objects and seeds, {100 * pooled['touch']:.1f} % against {100 * pooled['no_touch']:.1f} %" in flat
+    assert (f"touch alone succeeded in {paired['a_only']} of them, no touch alone in {paired['b_only']} (exact McNemar "
+            f"p = {paired['p_exact']:.2g}); the two-level bootstrap puts the difference at "
+            f"{100 * paired['difference'][0]:+.1f} to {100 * paired['difference'][1]:+.1f} points") in flat
+    lowest = min(arms["touch"], key=lambda o: arms["touch"][o]["mean"])
+    seeds_ = "/".join(f"{100 * r:.0f}" for r in arms["touch"][lowest]["per_seed"])
+    assert f"(lowest: the {lowest}, {100 * arms['touch'][lowest]['mean']:.1f} %, seeds {seeds_})" in flat
+    per_seed = {arm: [sum(v["per_seed"][i] for v in arms[arm].values()) for i in range(3)] for arm in arms}
+    assert "Every touch seed beat every no-touch seed" in flat and min(per_seed["touch"]) > max(per_seed["no_touch"])
