@@ -332,13 +332,15 @@ def cmd_train(args) -> None:
     config = config_from_args(args)
     out = Path(args.out)
     state = runs.read_state(out) if (out / runs.STATE).exists() and not args.overwrite else None
-    if state and state.get("checkpoint") and state.get("steps", 0) >= config.total_steps:
+    complete = bool(state and state.get("checkpoint") and state.get("steps", 0) >= config.total_steps)
+    if complete:
         print(f"{out} is complete at {state['steps']} steps: nothing to do (a larger --steps extends it, "
               "--overwrite trains it again)")
     elif state and state.get("checkpoint"):
         print(f"resuming {out} from its checkpoint at step {state['steps']}", flush=True)
-    training.train(config, args.out, progress_bar=not args.no_progress, overwrite=args.overwrite)
-    print(f"trained {args.out}")
+    training.train(config, args.out, progress_bar=not args.no_progress, overwrite=args.overwrite)  # checks the config
+    if not complete:
+        print(f"trained {args.out}")
 
 
 def cmd_convert(args) -> None:

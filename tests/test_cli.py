@@ -336,3 +336,16 @@ def test_reproduce_keeps_finished_runs_and_does_not_score_their_test_seeds_again
     main(["reproduce", "--seeds", "0", "--jobs", "1", "--out", str(tmp_path)])
     assert seen["test_trials"] == 0     # the kept runs keep their one test evaluation
     assert trained == []                # and nothing trains
+
+
+def test_train_on_a_complete_run_says_so_and_nothing_else(tmp_path, capsys):
+    run = tmp_path / "touch_seed0"
+    main(["train", "--touch", "on", "--seed", "0", "--steps", "256", "--out", str(run), "--no-progress",
+          "--n-envs", "2", "--n-steps", "128", "--batch-size", "128", "--n-epochs", "1", "--checkpoint-every", "256",
+          "--n-validation", "1", "--objects", "column"])
+    assert f"trained {run}" in capsys.readouterr().out
+    main(["train", "--touch", "on", "--seed", "0", "--steps", "256", "--out", str(run), "--no-progress",
+          "--n-envs", "2", "--n-steps", "128", "--batch-size", "128", "--n-epochs", "1", "--checkpoint-every", "256",
+          "--n-validation", "1", "--objects", "column"])
+    again = capsys.readouterr().out
+    assert "is complete at 256 steps: nothing to do" in again and "trained" not in again
