@@ -457,10 +457,9 @@ def _previous_test_baselines(out: Path, cards: list[dict]) -> dict | None:
     before = json.loads(path.read_text()) if path.exists() else {}
     previous = before.get("test", {})
     same = [(c["test"]["seeds"], c["test"]["trials_per_object"]) for c in cards if "test" in c]
-    # a results.json without "physics" was written when every run was 2 ms (grasp_env.LEGACY_PHYSICS)
-    step = before.get("physics") or grasp_env.LEGACY_PHYSICS
+    # the step its baselines played (a results.json without "physics" is as old as the 2 ms runs)
     if previous.get("baselines") and same and set(same) == {(previous["seeds"], previous["trials_per_object"])} \
-            and step == runs_physics(cards):
+            and grasp_env.recorded_physics(before) == runs_physics(cards):
         return previous["baselines"]
     return None
 
@@ -513,9 +512,10 @@ def tabulate(out: Path) -> None:
         physics = runs_physics(cards)
     except ValueError as exc:
         _fail(f"--out {out}: {exc}")
-    if (previous.get("physics") or grasp_env.LEGACY_PHYSICS) != physics:   # absent: written when all runs were 2 ms
-        _fail(f"--out {out}: its baselines were played at {previous.get('physics') or grasp_env.LEGACY_PHYSICS}, its runs "
-              f"trained at {physics}: run `results` (without --tabulate) to play the baselines again")
+    played = grasp_env.recorded_physics(previous)   # the baselines' step (absent: as old as the 2 ms runs)
+    if played != physics:
+        _fail(f"--out {out}: its baselines were played at {played}, its runs trained at {physics}: run `results` "
+              "(without --tabulate) to play the baselines again")
     train_time = previous.get("train_time_s")
     write_results(out, cards, previous["baselines"], train_time=train_time, eval_time=previous["eval_time_s"],
                   total_time=(train_time or 0) + previous["eval_time_s"],

@@ -220,8 +220,7 @@ def same_config(a: dict, b: dict) -> bool:
     defaults = _env_defaults()
 
     def plain(config: dict) -> dict:
-        env = {k: v for k, v in grasp_env.run_env_kwargs(config).items()
-               if not (k in defaults and defaults[k] == v)}
+        env = {k: v for k, v in config.get("env_kwargs", {}).items() if not (k in defaults and defaults[k] == v)}
         return {**config, "env_kwargs": env}
 
     return training.same_run_config(plain(a), plain(b))

@@ -286,7 +286,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     saved = _resumable(out)
     out.mkdir(parents=True, exist_ok=True)
     if saved is not None and not same_run_config(saved["config"], config.to_json(), ignore=("total_steps",)):
-        asked = {**config.to_json(), "physics": recorded_physics(config.to_json())}
+        asked = config.to_json()                       # it records its physics; an old record is 2 ms
         before = {**saved["config"], "physics": recorded_physics(saved["config"])}
         differ = {k: (before.get(k), asked.get(k)) for k in sorted(set(asked) | set(before))
                   if k != "total_steps" and before.get(k) != asked.get(k)}
