@@ -74,7 +74,19 @@ class LearnedPolicy:
         return self.model.predict(obs, deterministic=deterministic)
 
     def __call__(self, obs, env=None):
-        return self.predict(obs, deterministic=True)[0]
+        """The deterministic action for one observation: ``predict(obs, deterministic=True)[0]``, bit for bit
+        (``tests/test_training.py``), without SB3's ``predict`` wrapping (its checks and conversions were over half
+        of the call: 346 against 147 us, ``docs/notes.md``): the actor's mean, clipped to the action space."""
+        import torch
+
+        if self.normalization is not None:
+            obs = self.normalization.normalize_obs(obs)
+        policy = self.model
+        with torch.no_grad():
+            features = policy.extract_features(torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1))
+            mean = policy.action_net(policy.mlp_extractor.forward_actor(features))
+        space = policy.action_space
+        return np.clip(mean.numpy().reshape(space.shape), space.low, space.high)
 
 
 class ObservationMismatch(ValueError):

@@ -36,3 +36,23 @@ def test_a_shipped_run_reproduces_its_model_card(name):
 def test_every_run_is_sampled_and_ships_no_pickles():
     assert len(RUNS) == 6
     assert not [p for p in SHIPPED.rglob("*") if p.suffix in (".zip", ".pkl")], "shipped files that unpickle"
+
+
+@pytest.mark.parametrize("name", ["touch_seed0", "no_touch_seed0"])
+def test_a_learned_policys_call_is_sb3s_deterministic_predict_bit_for_bit(name):
+    """``LearnedPolicy.__call__`` skips SB3's ``predict`` wrapping for speed; on the observations of real episodes
+    (the no-touch arm's normalised first) it gives exactly ``predict(obs, deterministic=True)``'s actions."""
+    import numpy as np
+
+    from tactile_tutorial.rollout import rollout
+
+    run = SHIPPED / name
+    config = json.loads((run / runs.MODEL_CARD).read_text())["config"]
+    env = TactileGraspEnv(object="all", touch=config["touch"], **config["env_kwargs"])
+    policy = load_policy(run, env)
+    observations = np.concatenate([rollout(env, policy, seed, record=["observations"])["observations"]
+                                   for seed in range(4)])
+    assert len(observations) > 100
+    for obs in observations:
+        expected = policy.predict(obs, deterministic=True)[0]
+        assert np.array_equal(policy(obs, env), expected) and policy(obs, env).dtype == expected.dtype
