@@ -70,8 +70,8 @@ from tactile_tutorial import checkpoints, seeds, training
 from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
 from tactile_tutorial.contacts import affinity_allows
 from tactile_tutorial.evaluation import LearnedPolicy
-from tactile_tutorial.hand import geom_class
-from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.hand import HandConfig, geom_class
+from tactile_tutorial.grasp_env import TactileGraspEnv, control_substeps
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.physics import GraspPhysics
 from tactile_tutorial.rollout import rollout
@@ -258,7 +258,7 @@ def breakdown(steps):
     vprof, vtimers = Profiler(), MjTimers()
     full = dataclasses.replace(config, n_validation=training.TrainConfig().n_validation)
     vtargets = env_targets(vprof, vtimers) + [
-        (LearnedPolicy, "predict", vprof.wrap("policy forward")), (training, "validate", vprof.wrap("other")),
+        (LearnedPolicy, "__call__", vprof.wrap("policy forward")), (training, "validate", vprof.wrap("other")),
         (training, "seeds", lambda _: seeds_with(VALIDATION=SEED_VALIDATION))]
     with patched(vtargets):
         wall = time.perf_counter()
@@ -293,7 +293,8 @@ def print_breakdown(run):
         scale = fixed.get(label, per_run)
         projected_total += seconds * scale
         if label == "mj_step":
-            print(f"| **mj_step** (20 substeps of 2 ms) | **{seconds:.2f}** | **{seconds / total:.1%}** | "
+            hand = HandConfig()
+            print(f"| **mj_step** ({control_substeps(hand.timestep)} substeps of {1e3 * hand.timestep:g} ms) | **{seconds:.2f}** | **{seconds / total:.1%}** | "
                   f"**{1e3 * seconds / steps:.3f}** | **{seconds * scale:.0f}** |")
             for part, share in shares:
                 s = seconds * share
@@ -315,7 +316,7 @@ def print_breakdown(run):
     for label in ("mj_step", "sensor reads", "env step (Python)", "env reset", "policy forward",
                   "env construction (4 scenes compiled)", "other"):
         s = vprof.exclusive.get(label, 0.0)
-        title = {"policy forward": "policy predict (batch of 1)",
+        title = {"policy forward": "policy action (`LearnedPolicy.__call__`, batch of 1)",
                  "other": "rollout loop, success_rates"}.get(label, label)
         print(f"| {title} | {s:.2f} | {s / vtotal:.1%} |")
     print()
@@ -385,7 +386,8 @@ DEFAULT_STEPS_ROUNDED = math.ceil(DEFAULT_STEPS / 4096) * 4096
 
 # ------------------------------------------------------------------------------------------------ 2. levers
 INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}
-SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG}
+SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
+JACOBIANS = {"sparse": mujoco.mjtJacobian.mjJAC_SPARSE, "dense": mujoco.mjtJacobian.mjJAC_DENSE}
 
 
 @dataclass(frozen=True)
@@ -394,6 +396,8 @@ class Lever:
     timestep: float = 0.002
     integrator: str = "euler"
     solver: str = "newton"
+    jacobian: str = "sparse"
+    """the scenes are compiled sparse (``pads.configure_for_taxels``); "dense" is MuJoCo's other layout."""
     iterations: int | None = None
     ls_iterations: int | None = None
     tolerance: float | None = None
@@ -467,6 +471,7 @@ def apply_lever(model, lever: Lever):
     opt.timestep = lever.timestep
     opt.integrator = INTEGRATORS[lever.integrator]
     opt.solver = SOLVERS[lever.solver]
+    opt.jacobian = JACOBIANS[lever.jacobian]
     for name in ("iterations", "ls_iterations", "tolerance"):
         if getattr(lever, name) is not None:
             setattr(opt, name, getattr(lever, name))
@@ -614,6 +619,8 @@ def default_levers():
               tolerance=1e-6),
         Lever("2 ms, warmstart off", disable=("WARMSTART",)),
         Lever("2 ms, CG solver", solver="cg"),
+        Lever("4 ms, PGS solver", timestep=0.004, solver="pgs"),
+        Lever("4 ms, dense Jacobian", timestep=0.004, jacobian="dense"),
         Lever("4 ms, islands off", timestep=0.004, disable=("ISLAND",)),
         Lever("midphase off", disable=("MIDPHASE",)),
         Lever("bits: no taxel-taxel within a pad", bits=("within-pad",)),

@@ -79,14 +79,22 @@ class LearnedPolicy:
         of the call: 346 against 147 us, ``docs/notes.md``): the actor's mean, clipped to the action space."""
         import torch
 
+        want = tuple(self.observation_space.shape)
+        try:
+            obs = np.asarray(obs, dtype=np.float32)
+        except (TypeError, ValueError):
+            obs = np.zeros(0, dtype=np.float32)
+        if obs.shape != want and obs.shape[1:] != want:
+            raise ValueError(f"obs of shape {obs.shape} is invalid: allowed: an observation of shape {want} (or a "
+                             f"batch of them, (n, {', '.join(map(str, want))}))")
         if self.normalization is not None:
             obs = self.normalization.normalize_obs(obs)
-        policy = self.model
+        policy, space = self.model, self.model.action_space
         with torch.no_grad():
-            features = policy.extract_features(torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1))
-            mean = policy.action_net(policy.mlp_extractor.forward_actor(features))
-        space = policy.action_space
-        return np.clip(mean.numpy().reshape(space.shape), space.low, space.high)
+            features = policy.extract_features(torch.as_tensor(obs).reshape(-1, *want))
+            mean = policy.action_net(policy.mlp_extractor.forward_actor(features)).numpy()
+        shape = space.shape if obs.shape == want else (len(obs), *space.shape)
+        return np.clip(mean.reshape(shape), space.low, space.high)
 
 
 class ObservationMismatch(ValueError):

@@ -729,6 +729,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("success_rates(policy, env, ['sphere'], n_trials=0)", lambda: module("evaluation").success_rates(planned_pose_policy, env(), ["sphere"], n_trials=0), ValueError, q("n_trials=0 is invalid")),
     ("evaluate(policy, env, 'sphere', n_trials=1) (a string)", lambda: module("evaluation").evaluate(planned_pose_policy, env(), "sphere", n_trials=1), ValueError, q("objects='sphere' is invalid")),
     ("load_policy('/nonexistent/run', env)", lambda: module("evaluation").load_policy("/nonexistent/run", env()), (FileNotFoundError, ValueError), q("/nonexistent/run")),
+    ("LearnedPolicy(obs of the wrong size)", lambda: module("evaluation").load_policy("assets/checkpoints/touch_seed0", module("grasp_env").TactileGraspEnv(object="sphere"))(np.zeros(3)), ValueError, q("obs of shape (3,) is invalid: allowed: an observation of shape")),
     ("load_policy(a shipped run, an env stepping 5 ms)", lambda: module("evaluation").load_policy("assets/checkpoints/touch_seed0", module("grasp_env").TactileGraspEnv(object="sphere", hand={"timestep": 0.005})), ValueError, q("substeps, but the env steps 5 ms x 8; build the env with hand=")),
     ("TrainConfig(clip_range=-1)", lambda: module("training").TrainConfig(clip_range=-1), ValueError, q("TrainConfig.clip_range=-1 is invalid")),
     ("TrainConfig(learning_rate='fast')", lambda: module("training").TrainConfig(learning_rate="fast"), ValueError, q("TrainConfig.learning_rate='fast' is invalid")),

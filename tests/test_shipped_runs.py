@@ -56,3 +56,5 @@ def test_a_learned_policys_call_is_sb3s_deterministic_predict_bit_for_bit(name):
     for obs in observations:
         expected = policy.predict(obs, deterministic=True)[0]
         assert np.array_equal(policy(obs, env), expected) and policy(obs, env).dtype == expected.dtype
+    batch = policy.predict(observations[:7], deterministic=True)[0]
+    assert batch.shape == (7, *env.action_space.shape) and np.array_equal(policy(observations[:7]), batch)

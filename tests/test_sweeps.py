@@ -264,3 +264,12 @@ def test_clean_sensing_at_evaluation_is_clean_for_a_run_trained_with_noisy_senso
         with pytest.raises(Stop):
             sweeps.evaluate_run_at(str(run), 1.0, 2, ["sphere"], condition)
     assert [b["tactile_noise"] for b in built] == [None, {"force_sigma": 0.5}]   # replaced, never the training noise
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "sweeps").glob("*.toml")), ids=lambda p: p.name)
+def test_every_shipped_sweep_file_expands_and_says_how_to_run_it(path):
+    """Every file in sweeps/ is a valid sweep at this version (its runs' configs and env arguments build), and its
+    comment names the command that trains it."""
+    sweep = sweeps.load(path)
+    assert sweep.runs and len({s.name for s in sweep.runs}) == len(sweep.runs)
+    assert f"sweep sweeps/{path.name}" in path.read_text()

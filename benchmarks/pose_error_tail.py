@@ -1,0 +1,122 @@
+"""Where the touch arm's grasps fail: success against a forced pose error across the pads (x), for run folders
+and the scripted oracle, and what the probe felt there.
+
+    .venv/bin/python benchmarks/pose_error_tail.py [--object sphere] [--per-level 6] RUN [RUN ...]
+
+e.g. the shipped touch runs (issue 12, docs/notes.md):
+
+    .venv/bin/python benchmarks/pose_error_tail.py assets/checkpoints/touch_seed? assets/checkpoints/no_touch_seed0
+
+At each |x| of ``--levels`` (mm) and each sign, ``--per-level`` episodes with ``reset(options={"pose_error": (x, y,
+z, 0)})``, y and z drawn from N(0, 3 mm) (the env's default pose noise on those axes), on seeds
+``seeds.EXPERIMENTS + 800,000 ..`` (a design set: neither the evaluation, the validation nor the test seeds). The
+first row is the oracle (moves to the true pose before it grasps: what the hand can do); the second the probe's
+summed pad force at its last step under the oracle (the same for every policy: nothing acts in the probe), i.e.
+how much the touch arm had to read. Each run's row is its success at +x / -x. Last, how many of the seeds of the
+paper-style table (0-99) and of ``seeds.SWEEP`` (the first 200) draw an |x| beyond each level for this object,
+against the expected count (the x error is normal, sigma = the env's ``pose_noise[0]`` x ``noise_scale``), and
+the seeds 0-99 past the lowest level with each run's outcome there, read from its model card.
+"""
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+from scipy import stats
+
+from tactile_tutorial import seeds
+from tactile_tutorial.baselines import oracle_policy
+from tactile_tutorial.evaluation import load_policy
+from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
+from tactile_tutorial.objects import OBJECT_NAMES
+from tactile_tutorial.rollout import rollout
+
+FIRST_SEED = seeds.EXPERIMENTS + 800_000
+
+
+def errors(levels_mm, per_level: int) -> list[tuple[float, float, float, float]]:
+    rng = np.random.default_rng(12)
+    return [(sign * level / 1000, *rng.normal(0.0, 0.003, 2), 0.0)
+            for level in levels_mm for sign in (1, -1) for _ in range(per_level)]
+
+
+def successes(env, policy, obj: str, forced, record_probe: bool = False):
+    wins, probe = [], []
+    end = env.schedule.end("probe") - 1
+    for i, error in enumerate(forced):
+        out = rollout(env, policy, FIRST_SEED + i, {"object": obj, "pose_error": list(error)},
+                      record=["forces"] if record_probe else ())
+        wins.append(bool(out["info"]["is_success"]))
+        if record_probe:
+            probe.append(float(out["forces"][end].sum()))
+    return np.array(wins), np.array(probe)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("runs", type=Path, nargs="+", help="run folders (each with its state.json)")
+    parser.add_argument("--object", default="sphere", choices=OBJECT_NAMES, help="the object (default: sphere)")
+    parser.add_argument("--per-level", type=int, default=6, help="episodes per |x| level and sign (default: 6)")
+    parser.add_argument("--levels", type=float, nargs="+", default=[18, 20, 22, 24, 26, 28, 30],
+                        help="|x| errors in mm (default: 18 20 ... 30)")
+    args = parser.parse_args()
+    if args.per_level < 1 or any(not 0 <= level <= 60 for level in args.levels):
+        parser.error(f"--per-level={args.per_level} or --levels={args.levels} is invalid: allowed: >= 1, and levels "
+                     "in [0, 60] mm")
+    for run in args.runs:
+        if not (run / "state.json").is_file():
+            parser.error(f"{run} is not a run folder (no state.json)")
+    torch.set_num_threads(1)
+    configs = [json.loads((run / "state.json").read_text())["config"] for run in args.runs]
+    steps = {json.dumps(run_env_kwargs(c)["hand"], sort_keys=True) for c in configs}
+    if len(steps) > 1:
+        parser.error("the runs trained at different physics steps; give runs of one step")
+    forced = errors(args.levels, args.per_level)
+    shape = (len(args.levels), 2, args.per_level)
+    print(f"{args.object}: success at a pose error x across the pads, +x / -x ({args.per_level} episodes each)")
+    print("| policy | " + " | ".join(f"{level:g} mm" for level in args.levels) + " |")
+    print("|---|" + "---|" * len(args.levels))
+    env = TactileGraspEnv(object=[args.object], **run_env_kwargs(configs[0]))
+    wins, probe = successes(env, oracle_policy, args.object, forced, record_probe=True)
+    wins, probe = wins.reshape(shape), probe.reshape(shape)
+    print("| oracle | " + " | ".join(f"{w[0].mean():.2f} / {w[1].mean():.2f}" for w in wins) + " |")
+    print("| probe's pad force (N), median | " + " | ".join(f"{np.median(p[0]):.2f} / {np.median(p[1]):.2f}"
+                                                        for p in probe) + " |", flush=True)
+    for run, config in zip(args.runs, configs):
+        env = TactileGraspEnv(object=[args.object], touch=config["touch"], **run_env_kwargs(config))
+        wins = successes(env, load_policy(run, env), args.object, forced)[0].reshape(shape)
+        print(f"| {run.name} | " + " | ".join(f"{w[0].mean():.2f} / {w[1].mean():.2f}" for w in wins) + " |",
+              flush=True)
+    drawn = {}
+    for name, first, count in (("0-99", seeds.EVALUATION, 100), ("seeds.SWEEP, first 200", seeds.SWEEP, 200)):
+        x = []
+        for seed in range(first, first + count):
+            env.reset(seed=seed, options={"object": args.object})
+            x.append(abs(env.true_pose_error()[0]))
+        drawn[name] = (np.array(x), count)
+    sigma = float(env.pose_noise.position_sigma[0])
+    print(f"\nseeds whose |x| error lies beyond each level ({args.object}):")
+    print("| seeds | " + " | ".join(f"> {level:g} mm" for level in args.levels) + " |")
+    print("|---|" + "---|" * len(args.levels))
+    for name, (x, count) in drawn.items():
+        expected = [count * 2 * stats.norm.sf(level / 1000 / sigma) for level in args.levels]
+        print(f"| {name} | " + " | ".join(f"{(x > level / 1000).sum()} (expected {e:.1f})"
+                                         for level, e in zip(args.levels, expected)) + " |")
+    # the paper-style table's seeds past the lowest level, and each run's outcome on them from its model card
+    x = drawn["0-99"][0]
+    tail = [int(s) for s in np.argsort(-x) if x[s] > min(args.levels) / 1000]
+    print(f"\nseeds 0-99 past {min(args.levels):g} mm ({args.object}), largest first, and the runs' outcomes there "
+          "(their model cards; 1 = success):")
+    print("| seed | |x| (mm) | " + " | ".join(run.name for run in args.runs) + " |")
+    print("|---|---|" + "---|" * len(args.runs))
+    cards = [json.loads((run / "model_card.json").read_text()) if (run / "model_card.json").is_file() else None
+             for run in args.runs]
+    for seed in tail:
+        outcomes = [str(int(card["evaluation"]["outcomes"][args.object][seed])) if card and seed < len(
+            card["evaluation"]["outcomes"].get(args.object, [])) else "-" for card in cards]
+        print(f"| {seed} | {1000 * x[seed]:.1f} | " + " | ".join(outcomes) + " |")
+
+
+if __name__ == "__main__":
+    main()
