@@ -8,8 +8,9 @@ e.g. the shipped touch runs (issue 12, docs/notes.md):
     .venv/bin/python benchmarks/pose_error_tail.py assets/checkpoints/touch_seed? assets/checkpoints/no_touch_seed0
 
 At each |x| of ``--levels`` (mm) and each sign, ``--per-level`` episodes with ``reset(options={"pose_error": (x, y,
-z, 0)})``, y and z drawn from N(0, 3 mm) (the env's default pose noise on those axes), on seeds
-``seeds.EXPERIMENTS + 800,000 ..`` (a design set: neither the evaluation, the validation nor the test seeds). The
+z, 0)})``, y and z drawn from N(0, 3 mm) (the env's default pose noise on those axes): ``evaluation.pose_error_grid``
+and ``evaluation.evaluate_errors``, on seeds ``seeds.EXPERIMENTS + 800,000 ..`` (a design set: neither the
+evaluation, the validation nor the test seeds). The
 first row is the oracle (moves to the true pose before it grasps: what the hand can do); the second the probe's
 summed pad force at its last step under the oracle (the same for every policy: nothing acts in the probe), i.e.
 how much the touch arm had to read. Each run's row is its success at +x / -x. Last, how many of the seeds of the
@@ -27,31 +28,9 @@ from scipy import stats
 
 from tactile_tutorial import seeds
 from tactile_tutorial.baselines import oracle_policy
-from tactile_tutorial.evaluation import load_policy
+from tactile_tutorial.evaluation import evaluate_errors, load_policy, pose_error_grid
 from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
 from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.rollout import rollout
-
-FIRST_SEED = seeds.EXPERIMENTS + 800_000
-
-
-def errors(levels_mm, per_level: int) -> list[tuple[float, float, float, float]]:
-    rng = np.random.default_rng(12)
-    return [(sign * level / 1000, *rng.normal(0.0, 0.003, 2), 0.0)
-            for level in levels_mm for sign in (1, -1) for _ in range(per_level)]
-
-
-def successes(env, policy, obj: str, forced, record_probe: bool = False):
-    wins, probe = [], []
-    end = env.schedule.end("probe") - 1
-    for i, error in enumerate(forced):
-        out = rollout(env, policy, FIRST_SEED + i, {"object": obj, "pose_error": list(error)},
-                      record=["forces"] if record_probe else ())
-        wins.append(bool(out["info"]["is_success"]))
-        if record_probe:
-            probe.append(float(out["forces"][end].sum()))
-    return np.array(wins), np.array(probe)
-
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -72,20 +51,18 @@ def main() -> None:
     steps = {json.dumps(run_env_kwargs(c)["hand"], sort_keys=True) for c in configs}
     if len(steps) > 1:
         parser.error("the runs trained at different physics steps; give runs of one step")
-    forced = errors(args.levels, args.per_level)
-    shape = (len(args.levels), 2, args.per_level)
+    forced = pose_error_grid(np.array(args.levels) / 1000, args.per_level)     # the seeds: evaluate_errors' default
     print(f"{args.object}: success at a pose error x across the pads, +x / -x ({args.per_level} episodes each)")
     print("| policy | " + " | ".join(f"{level:g} mm" for level in args.levels) + " |")
     print("|---|" + "---|" * len(args.levels))
     env = TactileGraspEnv(object=[args.object], **run_env_kwargs(configs[0]))
-    wins, probe = successes(env, oracle_policy, args.object, forced, record_probe=True)
-    wins, probe = wins.reshape(shape), probe.reshape(shape)
+    wins, probe = evaluate_errors(oracle_policy, env, args.object, forced, probe_force=True)
     print("| oracle | " + " | ".join(f"{w[0].mean():.2f} / {w[1].mean():.2f}" for w in wins) + " |")
     print("| probe's pad force (N), median | " + " | ".join(f"{np.median(p[0]):.2f} / {np.median(p[1]):.2f}"
                                                         for p in probe) + " |", flush=True)
     for run, config in zip(args.runs, configs):
         env = TactileGraspEnv(object=[args.object], touch=config["touch"], **run_env_kwargs(config))
-        wins = successes(env, load_policy(run, env), args.object, forced)[0].reshape(shape)
+        wins = evaluate_errors(load_policy(run, env), env, args.object, forced)
         print(f"| {run.name} | " + " | ".join(f"{w[0].mean():.2f} / {w[1].mean():.2f}" for w in wins) + " |",
               flush=True)
     drawn = {}

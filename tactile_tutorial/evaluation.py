@@ -3,7 +3,9 @@
 - ``evaluate`` runs episodes on seeds ``seed .. seed + n_trials - 1`` per object through ``rollout.rollout``
   (the same seeds give the same table, exactly); ``success_rates`` is its mean per object;
 - ``load_policy`` loads a checkpoint as a policy and refuses an env whose observation does not match it;
-- ``success_table``: rates with Wilson intervals (``statistics``).
+- ``success_table``: rates with Wilson intervals (``statistics``);
+- ``evaluate_errors`` on a ``pose_error_grid``: success at forced pose errors, e.g. the large errors across the
+  pads where the learned grasps fail (notebook 08, ``benchmarks/pose_error_tail.py``).
 """
 from __future__ import annotations
 
@@ -11,9 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
+from tactile_tutorial import seeds
 from tactile_tutorial.grasp_env import TactileGraspEnv, recorded_physics
 from tactile_tutorial.rollout import as_policy, rollout
-from tactile_tutorial.checks import check_number
+from tactile_tutorial.checks import check_number, shown
 from tactile_tutorial.extras import require
 from tactile_tutorial.runs import resolve_checkpoint
 from tactile_tutorial.statistics import wilson_interval
@@ -45,6 +48,50 @@ def success_rates(policy, env: TactileGraspEnv, objects, n_trials: int = 100, se
     """Mean success per object of ``evaluate``."""
     return {name: float(np.mean(wins)) for name, wins in evaluate(policy, env, objects, n_trials, seed,
                                                                    stagger).items()}
+
+
+def pose_error_grid(levels, per_level: int, spread: float = 0.003, seed: int = 12) -> np.ndarray:
+    """Forced pose errors (x, y, z, yaw) for ``evaluate_errors``: at each ``levels`` value (m) of the error across
+    the pads (x), ``per_level`` errors at +x, then ``per_level`` at -x; y and z drawn from N(0, ``spread``) (the
+    env's default noise on those axes), no yaw error. Shape ``(len(levels), 2, per_level, 4)``."""
+    levels = np.asarray(levels, dtype=float)
+    if levels.ndim != 1 or not len(levels) or not np.isfinite(levels).all() or (levels < 0).any():
+        raise ValueError(f"levels={shown(levels.tolist())} is invalid: allowed: a list of |x| errors >= 0 (m)")
+    check_number("per_level", per_level, low=1, integer=True)
+    check_number("spread", spread, low=0)
+    rng = np.random.default_rng(seed)
+    grid = np.zeros((len(levels), 2, per_level, 4))
+    for i, level in enumerate(levels):
+        for j, sign in enumerate((1.0, -1.0)):
+            for k in range(per_level):
+                grid[i, j, k, :3] = (sign * level, *rng.normal(0.0, spread, 2))
+    return grid
+
+
+def evaluate_errors(policy, env: TactileGraspEnv, object: str, errors, seed: int = seeds.EXPERIMENTS + 800_000,
+                    probe_force: bool = False):
+    """Success of ``policy`` on ``object`` with each pose error of ``errors`` (``(..., 4)``, e.g.
+    ``pose_error_grid``) forced at reset, on seeds ``seed, seed + 1, ..`` (a seed places the object; the error is
+    forced). Returns a bool array of ``errors.shape[:-1]``; with ``probe_force``, also the pads' summed force (N)
+    at the probe's last step, what the touch arm had to read."""
+    errors = np.asarray(errors, dtype=float)
+    if errors.ndim < 1 or errors.shape[-1] != 4 or not np.isfinite(errors).all():
+        raise ValueError(f"errors of shape {errors.shape} is invalid: allowed: finite pose errors (x, y, z, yaw), "
+                         "shape (..., 4), e.g. pose_error_grid(...)")
+    if object not in env.unwrapped.objects:
+        raise ValueError(f"object={shown(object)} is invalid: allowed: one of this env's {env.unwrapped.objects}")
+    check_number("seed", seed, low=0, integer=True)
+    policy = as_policy(policy)
+    last_probe = env.unwrapped.schedule.end("probe") - 1
+    wins, forces = [], []
+    for i, error in enumerate(errors.reshape(-1, 4)):
+        out = rollout(env, policy, seed + i, {"object": object, "pose_error": error.tolist()},
+                      record=["forces"] if probe_force else ())
+        wins.append(bool(out["info"]["is_success"]))
+        if probe_force:
+            forces.append(float(out["forces"][last_probe].sum()))
+    wins = np.array(wins).reshape(errors.shape[:-1])
+    return (wins, np.array(forces).reshape(errors.shape[:-1])) if probe_force else wins
 
 
 def success_table(results: dict[str, dict[str, list[bool]]]) -> dict[str, dict[str, dict]]:

@@ -217,3 +217,20 @@ def test_step_rejects_bad_actions_and_steps_outside_an_episode():
 def test_a_bad_pose_error_option_is_named(error):
     with pytest.raises(ValueError, match="pose_error"):
         TactileGraspEnv(object="sphere").reset(seed=0, options={"pose_error": error})
+
+
+def test_forced_pose_errors_take_effect_and_the_oracle_grasps_through_them():
+    """``evaluation.evaluate_errors`` forces each ``pose_error_grid`` error at reset: trusting the estimate grasps
+    the sphere at no error and misses it 30 mm off across the pads, the oracle lifts it from both, and the probe
+    feels less of a sphere it closes beside."""
+    from tactile_tutorial.evaluation import evaluate_errors, pose_error_grid
+
+    grid = pose_error_grid([0.0, 0.030], 1, spread=0.0)
+    assert grid.shape == (2, 2, 1, 4) and np.array_equal(grid[1, :, 0, 0], [0.030, -0.030])
+    env = TactileGraspEnv(object=["sphere"])
+    trusting = evaluate_errors(planned_pose_policy, env, "sphere", grid)
+    oracle, probe = evaluate_errors(oracle_policy, env, "sphere", grid, probe_force=True)
+    assert trusting.shape == oracle.shape == probe.shape == (2, 2, 1)
+    assert trusting[0].all() and not trusting[1].any()
+    assert oracle.all()
+    assert probe[1].max() < probe[0].min()
