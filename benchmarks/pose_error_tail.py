@@ -11,9 +11,9 @@ At each |x| of ``--levels`` (mm) and each sign, ``--per-level`` episodes with ``
 z, 0)})``, y and z drawn from N(0, 3 mm) (the env's default pose noise on those axes): ``evaluation.pose_error_grid``
 and ``evaluation.evaluate_errors``, on seeds ``seeds.EXPERIMENTS + 800,000 ..`` (a design set: neither the
 evaluation, the validation nor the test seeds). The
-first row is the oracle (moves to the true pose before it grasps: what the hand can do); the second the probe's
-summed pad force at its last step under the oracle (the same for every policy: nothing acts in the probe), i.e.
-how much the touch arm had to read. Each run's row is its success at +x / -x. Last, how many of the seeds of the
+first row is the oracle (moves to the true pose before it grasps: what the hand can do); the second the pads'
+summed force after the probe's last step under the oracle, the reading the env holds for the policy (the same for
+every policy: nothing acts in the probe), i.e. how much the touch arm had to read. Each run's row is its success at +x / -x. Last, how many of the seeds of the
 paper-style table (0-99) and of ``seeds.SWEEP`` (the first 200) draw an |x| beyond each level for this object,
 against the expected count (the x error is normal, sigma = the env's ``pose_noise[0]`` x ``noise_scale``), and
 the seeds 0-99 past the lowest level with each run's outcome there, read from its model card.
@@ -28,7 +28,7 @@ from scipy import stats
 
 from tactile_tutorial import seeds
 from tactile_tutorial.baselines import oracle_policy
-from tactile_tutorial.evaluation import evaluate_errors, load_policy, pose_error_grid
+from tactile_tutorial.evaluation import drawn_pose_errors, evaluate_errors, load_policy, pose_error_grid
 from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
 from tactile_tutorial.objects import OBJECT_NAMES
 
@@ -65,13 +65,8 @@ def main() -> None:
         wins = evaluate_errors(load_policy(run, env), env, args.object, forced)
         print(f"| {run.name} | " + " | ".join(f"{w[0].mean():.2f} / {w[1].mean():.2f}" for w in wins) + " |",
               flush=True)
-    drawn = {}
-    for name, first, count in (("0-99", seeds.EVALUATION, 100), ("seeds.SWEEP, first 200", seeds.SWEEP, 200)):
-        x = []
-        for seed in range(first, first + count):
-            env.reset(seed=seed, options={"object": args.object})
-            x.append(abs(env.true_pose_error()[0]))
-        drawn[name] = (np.array(x), count)
+    drawn = {name: (np.abs(drawn_pose_errors(env, args.object, first, count)[:, 0]), count)
+             for name, first, count in (("0-99", seeds.EVALUATION, 100), ("seeds.SWEEP, first 200", seeds.SWEEP, 200))}
     sigma = float(env.pose_noise.position_sigma[0])
     print(f"\nseeds whose |x| error lies beyond each level ({args.object}):")
     print("| seeds | " + " | ".join(f"> {level:g} mm" for level in args.levels) + " |")

@@ -5,7 +5,8 @@
 - ``load_policy`` loads a checkpoint as a policy and refuses an env whose observation does not match it;
 - ``success_table``: rates with Wilson intervals (``statistics``);
 - ``evaluate_errors`` on a ``pose_error_grid``: success at forced pose errors, e.g. the large errors across the
-  pads where the learned grasps fail (notebook 08, ``benchmarks/pose_error_tail.py``).
+  pads where the learned grasps fail (notebook 08, ``benchmarks/pose_error_tail.py``); ``drawn_pose_errors``: the
+  errors a table's seeds draw.
 """
 from __future__ import annotations
 
@@ -50,22 +51,54 @@ def success_rates(policy, env: TactileGraspEnv, objects, n_trials: int = 100, se
                                                                    stagger).items()}
 
 
+MAX_FORCED_ERROR = 0.1
+"""the largest forced position error ``pose_error_grid`` and ``evaluate_errors`` take, per axis (m): ten times the
+env's x noise, and far past the 40 mm the hand can move in the recenter phase (a yaw error may be up to pi)."""
+
+
+def _float_array(name: str, value) -> np.ndarray:
+    try:
+        out = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={shown(value)} is invalid: allowed: numbers (a list or an array)") from None
+    return out
+
+
 def pose_error_grid(levels, per_level: int, spread: float = 0.003, seed: int = 12) -> np.ndarray:
     """Forced pose errors (x, y, z, yaw) for ``evaluate_errors``: at each ``levels`` value (m) of the error across
     the pads (x), ``per_level`` errors at +x, then ``per_level`` at -x; y and z drawn from N(0, ``spread``) (the
-    env's default noise on those axes), no yaw error. Shape ``(len(levels), 2, per_level, 4)``."""
-    levels = np.asarray(levels, dtype=float)
-    if levels.ndim != 1 or not len(levels) or not np.isfinite(levels).all() or (levels < 0).any():
-        raise ValueError(f"levels={shown(levels.tolist())} is invalid: allowed: a list of |x| errors >= 0 (m)")
+    env's default noise on those axes) by a generator seeded with ``seed``, no yaw error. Shape
+    ``(len(levels), 2, per_level, 4)``."""
+    grid_levels = _float_array("levels", levels)
+    if (grid_levels.ndim != 1 or not len(grid_levels) or not np.isfinite(grid_levels).all() or (grid_levels < 0).any()
+            or (grid_levels > MAX_FORCED_ERROR).any()):
+        raise ValueError(f"levels={shown(levels)} is invalid: allowed: a list of |x| errors >= 0 and <= "
+                         f"{MAX_FORCED_ERROR:g} (m), e.g. [0.018, 0.024, 0.030]")
     check_number("per_level", per_level, low=1, integer=True)
-    check_number("spread", spread, low=0)
+    check_number("spread", spread, low=0, high=MAX_FORCED_ERROR)
+    check_number("seed", seed, low=0, integer=True)
     rng = np.random.default_rng(seed)
-    grid = np.zeros((len(levels), 2, per_level, 4))
-    for i, level in enumerate(levels):
+    grid = np.zeros((len(grid_levels), 2, per_level, 4))
+    for i, level in enumerate(grid_levels):
         for j, sign in enumerate((1.0, -1.0)):
             for k in range(per_level):
                 grid[i, j, k, :3] = (sign * level, *rng.normal(0.0, spread, 2))
     return grid
+
+
+def drawn_pose_errors(env: TactileGraspEnv, object: str, first_seed: int, count: int) -> np.ndarray:
+    """The pose errors (estimate minus truth: x, y, z, yaw) that seeds ``first_seed .. first_seed + count - 1`` draw
+    for ``object`` (``reset(seed=s)``; no episode is played), ``(count, 4)``: e.g. how many of a table's seeds lie
+    in the tail of the error across the pads."""
+    if object not in env.unwrapped.objects:
+        raise ValueError(f"object={shown(object)} is invalid: allowed: one of this env's {env.unwrapped.objects}")
+    check_number("first_seed", first_seed, low=0, integer=True)
+    check_number("count", count, low=1, integer=True)
+    drawn = []
+    for s in range(first_seed, first_seed + count):
+        env.reset(seed=s, options={"object": object})
+        drawn.append(env.unwrapped.true_pose_error())
+    return np.array(drawn)
 
 
 def evaluate_errors(policy, env: TactileGraspEnv, object: str, errors, seed: int = seeds.EXPERIMENTS + 800_000,
@@ -73,25 +106,27 @@ def evaluate_errors(policy, env: TactileGraspEnv, object: str, errors, seed: int
     """Success of ``policy`` on ``object`` with each pose error of ``errors`` (``(..., 4)``, e.g.
     ``pose_error_grid``) forced at reset, on seeds ``seed, seed + 1, ..`` (a seed places the object; the error is
     forced). Returns a bool array of ``errors.shape[:-1]``; with ``probe_force``, also the pads' summed force (N)
-    at the probe's last step, what the touch arm had to read."""
-    errors = np.asarray(errors, dtype=float)
-    if errors.ndim < 1 or errors.shape[-1] != 4 or not np.isfinite(errors).all():
-        raise ValueError(f"errors of shape {errors.shape} is invalid: allowed: finite pose errors (x, y, z, yaw), "
-                         "shape (..., 4), e.g. pose_error_grid(...)")
+    after the probe's last step: the reading the env holds for the policy."""
+    forced = _float_array("errors", errors)
+    if (forced.ndim < 1 or forced.shape[-1] != 4 or not forced.size or not np.isfinite(forced).all()
+            or (np.abs(forced[..., :3]) > MAX_FORCED_ERROR).any() or (np.abs(forced[..., 3]) > np.pi).any()):
+        raise ValueError(f"errors of shape {forced.shape} is invalid: allowed: at least one finite pose error (x, y, "
+                         f"z within +/- {MAX_FORCED_ERROR:g} m, yaw within +/- pi), shape (..., 4), e.g. "
+                         "pose_error_grid(...)")
     if object not in env.unwrapped.objects:
         raise ValueError(f"object={shown(object)} is invalid: allowed: one of this env's {env.unwrapped.objects}")
     check_number("seed", seed, low=0, integer=True)
     policy = as_policy(policy)
-    last_probe = env.unwrapped.schedule.end("probe") - 1
+    held = env.unwrapped.schedule.end("probe")     # forces[k] is the state after k steps: the env holds this one
     wins, forces = [], []
-    for i, error in enumerate(errors.reshape(-1, 4)):
+    for i, error in enumerate(forced.reshape(-1, 4)):
         out = rollout(env, policy, seed + i, {"object": object, "pose_error": error.tolist()},
                       record=["forces"] if probe_force else ())
         wins.append(bool(out["info"]["is_success"]))
         if probe_force:
-            forces.append(float(out["forces"][last_probe].sum()))
-    wins = np.array(wins).reshape(errors.shape[:-1])
-    return (wins, np.array(forces).reshape(errors.shape[:-1])) if probe_force else wins
+            forces.append(float(out["forces"][held].sum()))
+    wins = np.array(wins).reshape(forced.shape[:-1])
+    return (wins, np.array(forces).reshape(forced.shape[:-1])) if probe_force else wins
 
 
 def success_table(results: dict[str, dict[str, list[bool]]]) -> dict[str, dict[str, dict]]:
@@ -121,19 +156,19 @@ class LearnedPolicy:
         return self.model.predict(obs, deterministic=deterministic)
 
     def __call__(self, obs, env=None):
-        """The deterministic action for one observation: ``predict(obs, deterministic=True)[0]``, bit for bit
-        (``tests/test_training.py``), without SB3's ``predict`` wrapping (its checks and conversions were over half
-        of the call: 346 against 147 us, ``docs/notes.md``): the actor's mean, clipped to the action space."""
+        """The deterministic action for an observation (or a batch of them): ``predict(obs, deterministic=True)[0]``,
+        bit for bit (``tests/test_shipped_runs.py``), without SB3's ``predict`` wrapping: the actor's mean, clipped
+        to the action space, 2.7-2.8x cheaper a call (``benchmarks/policy_call.py``)."""
         import torch
 
         want = tuple(self.observation_space.shape)
+        allowed = f"allowed: an observation of shape {want} (or a batch of them, (n, {', '.join(map(str, want))}))"
         try:
             obs = np.asarray(obs, dtype=np.float32)
         except (TypeError, ValueError):
-            obs = np.zeros(0, dtype=np.float32)
+            raise ValueError(f"obs={shown(obs)} is invalid: {allowed}") from None
         if obs.shape != want and obs.shape[1:] != want:
-            raise ValueError(f"obs of shape {obs.shape} is invalid: allowed: an observation of shape {want} (or a "
-                             f"batch of them, (n, {', '.join(map(str, want))}))")
+            raise ValueError(f"obs of shape {obs.shape} is invalid: {allowed}")
         if self.normalization is not None:
             obs = self.normalization.normalize_obs(obs)
         policy, space = self.model, self.model.action_space
