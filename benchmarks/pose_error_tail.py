@@ -31,6 +31,7 @@ from tactile_tutorial.baselines import oracle_policy
 from tactile_tutorial.evaluation import drawn_pose_errors, evaluate_errors, load_policy, pose_error_grid
 from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
 from tactile_tutorial.objects import OBJECT_NAMES
+from tactile_tutorial.results import runs_physics
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -48,9 +49,10 @@ def main() -> None:
             parser.error(f"{run} is not a run folder (no state.json)")
     torch.set_num_threads(1)
     configs = [json.loads((run / "state.json").read_text())["config"] for run in args.runs]
-    steps = {json.dumps(run_env_kwargs(c)["hand"], sort_keys=True) for c in configs}
-    if len(steps) > 1:
-        parser.error("the runs trained at different physics steps; give runs of one step")
+    try:
+        runs_physics(configs)
+    except ValueError as exc:
+        parser.error(str(exc))
     forced = pose_error_grid(np.array(args.levels) / 1000, args.per_level)     # the seeds: evaluate_errors' default
     print(f"{args.object}: success at a pose error x across the pads, +x / -x ({args.per_level} episodes each)")
     print("| policy | " + " | ".join(f"{level:g} mm" for level in args.levels) + " |")

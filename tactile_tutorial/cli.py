@@ -426,10 +426,7 @@ def cmd_results(args) -> None:
     found = sorted(p for p in out.glob("*_seed*") if (p / runs.STATE).exists())
     if not found:
         _fail(f"no trained runs (folders *_seed* with a {runs.STATE}) in {out}")
-    try:   # one step for the runs, and the baselines play it
-        physics = runs_physics([runs.read_state(run)["config"] for run in found])
-    except ValueError as exc:
-        _fail(f"--out {out}: {exc}")
+    physics = _one_step(out, [runs.read_state(run)["config"] for run in found])   # the baselines play it
     started = time.time()
     # independent, seeded jobs: the runs first (the longest), then the baselines on each split
     tasks = [(evaluate_run, (run, args.trials, OBJECT_NAMES, args.test_trials)) for run in found]
@@ -448,6 +445,14 @@ def cmd_results(args) -> None:
     train_time = getattr(args, "train_time", None)    # reproduce's training, when it trained
     write_results(out, cards, baselines, train_time=train_time, eval_time=eval_time,
                   total_time=(train_time or 0) + time.time() - started, test_baselines=test_baselines)
+
+
+def _one_step(out: Path, cards_or_configs: list[dict]) -> dict:
+    """The one physics step the runs in ``out`` trained at (``results.runs_physics``), or exit naming the folder."""
+    try:
+        return runs_physics(cards_or_configs)
+    except ValueError as exc:
+        _fail(f"--out {out}: {exc}")
 
 
 def _previous_test_baselines(out: Path, cards: list[dict]) -> dict | None:
@@ -508,10 +513,7 @@ def tabulate(out: Path) -> None:
     ``results`` run, evaluating nothing: for a change to the tables' statistics or layout."""
     previous, cards = runs.load_runs(out)
     cards = [c for arm in cards.values() for c in arm.values()]
-    try:
-        physics = runs_physics(cards)
-    except ValueError as exc:
-        _fail(f"--out {out}: {exc}")
+    physics = _one_step(out, cards)
     played = grasp_env.recorded_physics(previous)   # the baselines' step (absent: as old as the 2 ms runs)
     if played != physics:
         _fail(f"--out {out}: its baselines were played at {played}, its runs trained at {physics}: run `results` "

@@ -17,7 +17,7 @@ import numpy as np
 from tactile_tutorial import seeds
 from tactile_tutorial.grasp_env import TactileGraspEnv, recorded_physics
 from tactile_tutorial.rollout import as_policy, rollout
-from tactile_tutorial.checks import check_number, shown
+from tactile_tutorial.checks import check_array, check_number, shown
 from tactile_tutorial.extras import require
 from tactile_tutorial.runs import resolve_checkpoint
 from tactile_tutorial.statistics import wilson_interval
@@ -56,12 +56,9 @@ MAX_FORCED_ERROR = 0.1
 env's x noise, and far past the 40 mm the hand can move in the recenter phase (a yaw error may be up to pi)."""
 
 
-def _float_array(name: str, value) -> np.ndarray:
-    try:
-        out = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}={shown(value)} is invalid: allowed: numbers (a list or an array)") from None
-    return out
+def _check_object(env: TactileGraspEnv, object: str) -> None:
+    if object not in env.unwrapped.objects:
+        raise ValueError(f"object={shown(object)} is invalid: allowed: one of this env's {env.unwrapped.objects}")
 
 
 def pose_error_grid(levels, per_level: int, spread: float = 0.003, seed: int = 12) -> np.ndarray:
@@ -69,7 +66,7 @@ def pose_error_grid(levels, per_level: int, spread: float = 0.003, seed: int = 1
     the pads (x), ``per_level`` errors at +x, then ``per_level`` at -x; y and z drawn from N(0, ``spread``) (the
     env's default noise on those axes) by a generator seeded with ``seed``, no yaw error. Shape
     ``(len(levels), 2, per_level, 4)``."""
-    grid_levels = _float_array("levels", levels)
+    grid_levels = check_array("levels", levels)
     if (grid_levels.ndim != 1 or not len(grid_levels) or not np.isfinite(grid_levels).all() or (grid_levels < 0).any()
             or (grid_levels > MAX_FORCED_ERROR).any()):
         raise ValueError(f"levels={shown(levels)} is invalid: allowed: a list of |x| errors >= 0 and <= "
@@ -90,8 +87,7 @@ def drawn_pose_errors(env: TactileGraspEnv, object: str, first_seed: int, count:
     """The pose errors (estimate minus truth: x, y, z, yaw) that seeds ``first_seed .. first_seed + count - 1`` draw
     for ``object`` (``reset(seed=s)``; no episode is played), ``(count, 4)``: e.g. how many of a table's seeds lie
     in the tail of the error across the pads."""
-    if object not in env.unwrapped.objects:
-        raise ValueError(f"object={shown(object)} is invalid: allowed: one of this env's {env.unwrapped.objects}")
+    _check_object(env, object)
     check_number("first_seed", first_seed, low=0, integer=True)
     check_number("count", count, low=1, integer=True)
     drawn = []
@@ -107,14 +103,13 @@ def evaluate_errors(policy, env: TactileGraspEnv, object: str, errors, seed: int
     ``pose_error_grid``) forced at reset, on seeds ``seed, seed + 1, ..`` (a seed places the object; the error is
     forced). Returns a bool array of ``errors.shape[:-1]``; with ``probe_force``, also the pads' summed force (N)
     after the probe's last step: the reading the env holds for the policy."""
-    forced = _float_array("errors", errors)
+    forced = check_array("errors", errors)
     if (forced.ndim < 1 or forced.shape[-1] != 4 or not forced.size or not np.isfinite(forced).all()
             or (np.abs(forced[..., :3]) > MAX_FORCED_ERROR).any() or (np.abs(forced[..., 3]) > np.pi).any()):
         raise ValueError(f"errors of shape {forced.shape} is invalid: allowed: at least one finite pose error (x, y, "
                          f"z within +/- {MAX_FORCED_ERROR:g} m, yaw within +/- pi), shape (..., 4), e.g. "
                          "pose_error_grid(...)")
-    if object not in env.unwrapped.objects:
-        raise ValueError(f"object={shown(object)} is invalid: allowed: one of this env's {env.unwrapped.objects}")
+    _check_object(env, object)
     check_number("seed", seed, low=0, integer=True)
     policy = as_policy(policy)
     held = env.unwrapped.schedule.end("probe")     # forces[k] is the state after k steps: the env holds this one

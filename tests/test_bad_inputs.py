@@ -735,7 +735,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("evaluate_errors(object='teapot')", lambda: module("evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "teapot", np.zeros((1, 4))), ValueError, q("object='teapot' is invalid: allowed: one of this env's")),
     ("pose_error_grid(levels in mm: [18])", lambda: module("evaluation").pose_error_grid([18], 2), ValueError, q("levels=[18] is invalid: allowed: a list of |x| errors >= 0 and <= 0.1 (m)")),
     ("pose_error_grid([0.02], 2, seed=None)", lambda: module("evaluation").pose_error_grid([0.02], 2, seed=None), ValueError, q("seed=None is invalid: allowed: an integer >= 0")),
-    ("evaluate_errors(errors='x')", lambda: module("evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "sphere", "x"), ValueError, q("errors='x' is invalid: allowed: numbers")),
+    ("evaluate_errors(errors='x')", lambda: module("evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "sphere", "x"), ValueError, q("errors='x' is invalid: allowed: an array of finite numbers")),
     ("evaluate_errors(no errors: shape (0, 4))", lambda: module("evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "sphere", np.zeros((0, 4))), ValueError, q("errors of shape (0, 4) is invalid: allowed: at least one")),
     ("drawn_pose_errors(count=0)", lambda: module("evaluation").drawn_pose_errors(env(), "sphere", 0, 0), ValueError, q("count=0 is invalid: allowed: an integer >= 1")),
     ("LearnedPolicy(obs of the wrong size)", lambda: module("evaluation").load_policy("assets/checkpoints/touch_seed0", module("grasp_env").TactileGraspEnv(object="sphere"))(np.zeros(3)), ValueError, q("obs of shape (3,) is invalid: allowed: an observation of shape")),
