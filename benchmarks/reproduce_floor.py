@@ -1,0 +1,129 @@
+"""The physics floor under issue 12's time targets: what ``mj_step`` alone costs for one run and for ``reproduce``.
+
+    .venv/bin/python benchmarks/reproduce_floor.py [--episodes 4] [--repeats 3]
+
+A run and ``reproduce`` can be no faster than the physics they simulate. This script counts the control steps each
+simulates, from the library's own settings (``TrainConfig``: steps rounded up to whole rollouts, one validation per
+checkpoint; ``reproduce``: both arms x 3 seeds, every run on the paper-style and the test seeds, the scripted
+baselines on both, the two decoders), then times ``mj_step`` alone per control step on the default scene, and prints
+the two floors beside the targets (one run in 5 minutes with two side by side; ``reproduce`` in 20 minutes on the
+two cores). Only ``mj_step`` is timed, no Python of the env, no sensor read, no policy, no SB3: every real run is
+slower than its floor.
+
+The timed steps replay real episodes of the shipped touch policy on every object (the start states and the actuator
+controls the env produced, as ``benchmarks/env_throughput.py`` does), so they meet the contacts of real grasps;
+``repeats`` rounds, the best kept (a busy neighbour only slows a round).
+"""
+import argparse
+import math
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
+from tactile_tutorial import seeds
+from tactile_tutorial.cli import REPRODUCE_TEST_TRIALS
+from tactile_tutorial.evaluation import load_policy
+from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.objects import OBJECT_NAMES
+from tactile_tutorial.results import BASELINES, TEST_BASELINES
+from tactile_tutorial.training import TrainConfig
+
+SHIPPED = Path(__file__).resolve().parent.parent / "assets" / "checkpoints" / "touch_seed0"
+SEEDS, TRIALS, DECODER_FIT = 3, 100, 600
+DECODER_TEST = max(TRIALS, 50)
+"""``reproduce --seeds 0 1 2`` and the ``results`` defaults (``--trials``, ``--decoder-fit``); a decoder scores its
+fit on max(trials, 50) decision points (``information.decoder_baseline``)."""
+RUN_TARGET_S, REPRODUCE_TARGET_S, CORES = 300, 1200, 2
+NO_SENSORS = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+
+
+def counted_steps(env: TactileGraspEnv) -> dict:
+    """Control steps a default run and ``reproduce`` simulate (full episodes of ``env.schedule.total`` steps;
+    a decoder's fitting and scoring episodes stop at the first recenter step)."""
+    config, episode = TrainConfig(), env.schedule.total
+    rollout = config.n_envs * config.n_steps
+    training = math.ceil(config.total_steps / rollout) * rollout
+    # a checkpoint (and its validation) at the first whole rollout past each multiple of checkpoint_every, and at
+    # the end (the shipped runs: 53,248 .. 200,704 and 253,952)
+    validations = len({min(math.ceil(k / rollout) * rollout, training)
+                       for k in range(config.checkpoint_every, training, config.checkpoint_every)} | {training})
+    validation = validations * config.n_validation * len(config.objects) * episode
+    run = training + validation
+    objects = len(OBJECT_NAMES)
+    runs_eval = 2 * SEEDS * objects * (TRIALS + REPRODUCE_TEST_TRIALS) * episode
+    decoders = [label for label in BASELINES if "decoder" in label]
+    scripted = (len(BASELINES) - len(decoders)) * objects * TRIALS * episode
+    scripted += len(TEST_BASELINES) * objects * REPRODUCE_TEST_TRIALS * episode
+    decoder = len(decoders) * ((DECODER_FIT + DECODER_TEST) * env.schedule.start("recenter")
+                               + objects * TRIALS * episode)
+    return {"one run (training + its validations)": run, "reproduce: 6 runs": 2 * SEEDS * run,
+            "reproduce: evaluating the runs": runs_eval, "reproduce: baselines": scripted + decoder}
+
+
+def record_episodes(env: TactileGraspEnv, policy, episodes: int) -> list:
+    """Start states and per-step actuator controls of ``episodes`` seeded episodes per object."""
+    record, base = [], env.unwrapped
+    for k, name in enumerate(OBJECT_NAMES):
+        for i in range(episodes):
+            obs, _ = env.reset(seed=seeds.EXPERIMENTS + 900_000 + 1000 * k + i, options={"object": name})
+            record.append((base.model, base.data.qpos.copy(), base.data.qvel.copy(), base.data.act.copy(), []))
+            done = False
+            while not done:
+                obs, _, terminated, truncated, _ = env.step(policy(obs, base))
+                record[-1][4].append((base.data.ctrl.copy(), base.model.actuator_gainprm[:, 0].copy()))
+                done = terminated or truncated
+    return record
+
+
+def mj_step_seconds(record: list, frame_skip: int) -> float:
+    """CPU seconds of ``mj_step`` per control step (``frame_skip`` physics steps), replaying ``record``."""
+    steps, elapsed = 0, 0.0
+    for model, qpos, qvel, act, controls in record:
+        data = mujoco.MjData(model)
+        data.qpos[:], data.qvel[:], data.act[:] = qpos, qvel, act
+        mujoco.mj_forward(model, data)
+        for ctrl, gains in controls:
+            data.ctrl[:] = ctrl
+            model.actuator_gainprm[:, 0] = gains
+            model.actuator_biasprm[:, 1] = np.where(model.actuator_biastype > 0, -gains, 0.0)
+            start = time.process_time()
+            if frame_skip > 1:                         # as GraspPhysics.step: sensors in the last substep only
+                model.opt.disableflags |= NO_SENSORS
+                mujoco.mj_step(model, data, nstep=frame_skip - 1)
+                model.opt.disableflags &= ~NO_SENSORS
+            mujoco.mj_step(model, data)
+            elapsed += time.process_time() - start
+            steps += 1
+    return elapsed / steps
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--episodes", type=int, default=4, help="episodes per object to replay (default: 4)")
+    parser.add_argument("--repeats", type=int, default=3, help="replay rounds; the fastest is kept (default: 3)")
+    args = parser.parse_args()
+    if args.episodes < 1 or args.repeats < 1:
+        parser.error(f"--episodes {args.episodes} --repeats {args.repeats} are invalid: allowed: integers >= 1")
+    env = TactileGraspEnv(object="all", touch=True)
+    record = record_episodes(env, load_policy(SHIPPED, env), args.episodes)
+    per_step = min(mj_step_seconds(record, env.frame_skip) for _ in range(args.repeats))
+    print(f"mj_step: {1e3 * per_step:.3f} ms of CPU per control step ({env.frame_skip} steps of "
+          f"{env.model.opt.timestep * 1e3:g} ms), the best of {args.repeats} replays of "
+          f"{len(record)} episodes of {SHIPPED.name}")
+    counts = counted_steps(env)
+    print(f"\n| work | control steps | mj_step alone, CPU min |\n|---|---|---|")
+    for name, steps in counts.items():
+        print(f"| {name} | {steps:,} | {steps * per_step / 60:.1f} |")
+    run_floor = counts["one run (training + its validations)"] * per_step
+    total = sum(v for k, v in counts.items() if k.startswith("reproduce")) * per_step
+    print(f"\none run, one core each (two side by side): floor {run_floor / 60:.1f} min against the target "
+          f"{RUN_TARGET_S / 60:.0f} min ({run_floor / RUN_TARGET_S:.2f} of it)")
+    print(f"reproduce on {CORES} cores, perfectly shared: floor {total / CORES / 60:.1f} min against the target "
+          f"{REPRODUCE_TARGET_S / 60:.0f} min ({total / CORES / REPRODUCE_TARGET_S:.2f} of it)")
+
+
+if __name__ == "__main__":
+    main()
