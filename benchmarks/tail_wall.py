@@ -24,7 +24,8 @@ reward term, an observation without the hand pose, a training distribution with 
 name is written to ``OUT/variant.txt`` so that ``evaluate`` plays the run under the same patch. ``evaluate`` scores a
 run's best checkpoint on 200 seeds per object of ``seeds.SWEEP`` (as ``sweep --evaluate`` does: never the test
 seeds) and on forced errors on the sphere (6 per size and sign), and writes ``RUN.tail.json`` beside the run. The
-runs stay outside the repository (``runs/exp/tail``); seeds from ``seeds.EXPERIMENTS`` + 1,100,000 .. (decoders, actions, hybrid).
+runs stay outside the repository (``runs/exp/tail``); seeds from ``seeds.EXPERIMENTS`` + 1,100,000 .. (decoders,
+actions, hybrid).
 """
 import argparse
 import dataclasses
@@ -141,6 +142,24 @@ def _decoded_correction():
         lambda env: 2, fill, touch=True, held=True))
 
 
+def _gsde():
+    """SB3's generalised state-dependent exploration (``use_sde``): noise that is a fixed function of the state for a
+    whole rollout, so an episode's recenter steps explore one consistent correction instead of a random walk."""
+    import stable_baselines3 as sb3
+    from stable_baselines3.common import policies
+    ppo_init, policy_init = sb3.PPO.__init__, policies.ActorCriticPolicy.__init__
+
+    def ppo(self, *args, **kwargs):
+        kwargs.update(use_sde=True, sde_sample_freq=-1)
+        ppo_init(self, *args, **kwargs)
+
+    def policy(self, *args, **kwargs):   # evaluation rebuilds the policy by hand: it must hold the same parameters
+        kwargs["use_sde"] = True
+        policy_init(self, *args, **kwargs)
+
+    sb3.PPO.__init__, policies.ActorCriticPolicy.__init__ = ppo, policy
+
+
 VARIANTS = {
     "hand_offset-40": ({"reward": {"hand_offset": -40.0}}, _add_hand_offset),
     "hand_offset-100": ({"reward": {"hand_offset": -100.0}}, _add_hand_offset),
@@ -151,16 +170,24 @@ VARIANTS = {
     "decoded_correction": ({}, _decoded_correction),
     "log_std_init-1.5": ({}, None, {"log_std_init": -1.5}),
     "log_std_init-2.0": ({}, None, {"log_std_init": -2.0}),
+    "gsde-3.0": ({}, _gsde, {"log_std_init": -3.0}),
+    "gsde-2.5": ({}, _gsde, {"log_std_init": -2.5}),
 }
-"""name: (env arguments, patch of this process[, TrainConfig fields]). ``hand_offset``: a privileged centring penalty per metre;
-``max_hand_step12``: 12 mm a step instead of 8; ``recenter8``: 8 recenter steps instead of 5; ``no_hand_pose``: the
-observation without the hand's pose (is a learned "moved far enough" brake the wall?); ``large_errors25``: a
-quarter of the training episodes with |x| uniform in 20-38 mm; ``decoded_correction``: a method change, a
-touch slice holding the correction an MLP fitted by regression reads from the held slices (a decoder in front of
-PPO; fitted on ``seeds.EXPERIMENTS`` + 1,150,000 .., in every process that plays the run)."""
+"""name: (env arguments, patch of this process[, TrainConfig fields]).
+
+- ``hand_offset``: a privileged centring penalty per metre;
+- ``max_hand_step12``: 12 mm a step instead of 8; ``recenter8``: 8 recenter steps instead of 5;
+- ``no_hand_pose``: the observation without the hand's pose (is a learned "moved far enough" brake the wall?);
+- ``large_errors25``: a quarter of the training episodes with |x| uniform in 20-38 mm;
+- ``decoded_correction``: a method change, a touch slice holding the correction an MLP fitted by regression reads
+  from the held slices (a decoder in front of PPO; fitted on ``seeds.EXPERIMENTS`` + 1,150,000 .., in every
+  process that plays the run);
+- ``log_std_init``: less exploration noise from the start (std 0.22 or 0.14 instead of 0.37);
+- ``gsde``: state-dependent exploration (``_gsde``), its noise weights' log std -3.0 or -2.5 (the noise on an action
+  is the policy's 128 features times them)."""
 
 
-def _apply(variant: str) -> dict:
+def _apply(variant: str) -> tuple[dict, dict]:
     if variant not in VARIANTS:
         sys.exit(f"VARIANT={variant!r} is invalid: allowed: one of {sorted(VARIANTS)}")
     kwargs, patch, *config = VARIANTS[variant]
@@ -187,7 +214,8 @@ def cmd_decode(args):
         for sign in (1, -1) if level else (1,):
             Xf, Yf = decision_points(env, DECODER_SEEDS + 20_000, [sign * level] * 6)
             mlp = net(torch.tensor(Xf, dtype=torch.float32)).detach().numpy()[:, 0] * 10
-            print(f"| {sign * level * 1e3:+.0f} | {Yf[:, 0].mean() * 1e3:+.1f} | {knn.predict(Xf)[:, 0].mean() * 1e3:+.1f} | "
+            print(f"| {sign * level * 1e3:+.0f} | {Yf[:, 0].mean() * 1e3:+.1f} | "
+                  f"{knn.predict(Xf)[:, 0].mean() * 1e3:+.1f} | "
                   f"{mlp.mean():+.1f} |")
 
 
@@ -317,8 +345,8 @@ def main():
             if subprocess.run([sys.executable, __file__, args.command, run]).returncode:
                 sys.exit(1)
         return
-    command = {"decode": cmd_decode, "actions": cmd_actions, "hybrid": cmd_hybrid, "noise": cmd_noise, "train": cmd_train,
-               "evaluate": cmd_evaluate}[args.command]
+    command = {"decode": cmd_decode, "actions": cmd_actions, "hybrid": cmd_hybrid, "noise": cmd_noise,
+               "train": cmd_train, "evaluate": cmd_evaluate}[args.command]
     try:
         command(args)
     except (FileNotFoundError, ValueError) as exc:   # a folder that is not a run, a run of another arm, ...
