@@ -7,19 +7,17 @@ simulates, from the library's own settings (``TrainConfig``: steps rounded up to
 checkpoint; ``reproduce``: both arms x 3 seeds, every run on the paper-style and the test seeds, the scripted
 baselines on both, the two decoders), then times ``mj_step`` alone per control step on the default scene, and prints
 the two floors beside the targets (one run in 5 minutes with two side by side; ``reproduce`` in 20 minutes on the
-two cores). Only ``mj_step`` is timed, no Python of the env, no sensor read, no policy, no SB3: every real run is
-slower than its floor.
+two cores). Only the physics is timed (``GraspPhysics.step``: the control step's ``mj_step`` calls), no Python of
+the env, no sensor read, no policy, no SB3: every real run is slower than its floor.
 
-The timed steps replay real episodes of the shipped touch policy on every object (the start states and the actuator
-controls the env produced, as ``benchmarks/env_throughput.py`` does), so they meet the contacts of real grasps;
-``repeats`` rounds, the best kept (a busy neighbour only slows a round).
+The timed steps are those of real episodes of the shipped touch policy on every object, so they meet the contacts
+of real grasps; ``repeats`` rounds, the best kept (a busy neighbour only slows a round).
 """
 import argparse
 import math
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
@@ -28,7 +26,9 @@ from tactile_tutorial.cli import REPRODUCE_TEST_TRIALS
 from tactile_tutorial.evaluation import load_policy
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.objects import OBJECT_NAMES
+from tactile_tutorial.physics import GraspPhysics
 from tactile_tutorial.results import BASELINES, TEST_BASELINES
+from tactile_tutorial.rollout import rollout
 from tactile_tutorial.training import TrainConfig
 
 SHIPPED = Path(__file__).resolve().parent.parent / "assets" / "checkpoints" / "touch_seed0"
@@ -37,7 +37,6 @@ DECODER_TEST = max(TRIALS, 50)
 """``reproduce --seeds 0 1 2`` and the ``results`` defaults (``--trials``, ``--decoder-fit``); a decoder scores its
 fit on max(trials, 50) decision points (``information.decoder_baseline``)."""
 RUN_TARGET_S, REPRODUCE_TARGET_S, CORES = 300, 1200, 2
-NO_SENSORS = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
 def counted_steps(env: TactileGraspEnv) -> dict:
@@ -63,41 +62,24 @@ def counted_steps(env: TactileGraspEnv) -> dict:
             "reproduce: evaluating the runs": runs_eval, "reproduce: baselines": scripted + decoder}
 
 
-def record_episodes(env: TactileGraspEnv, policy, episodes: int) -> list:
-    """Start states and per-step actuator controls of ``episodes`` seeded episodes per object."""
-    record, base = [], env.unwrapped
-    for k, name in enumerate(OBJECT_NAMES):
-        for i in range(episodes):
-            obs, _ = env.reset(seed=seeds.EXPERIMENTS + 900_000 + 1000 * k + i, options={"object": name})
-            record.append((base.model, base.data.qpos.copy(), base.data.qvel.copy(), base.data.act.copy(), []))
-            done = False
-            while not done:
-                obs, _, terminated, truncated, _ = env.step(policy(obs, base))
-                record[-1][4].append((base.data.ctrl.copy(), base.model.actuator_gainprm[:, 0].copy()))
-                done = terminated or truncated
-    return record
+def mj_step_seconds(env: TactileGraspEnv, policy, episodes: int) -> float:
+    """CPU seconds of the physics of one control step (``GraspPhysics.step``: ``frame_skip`` calls of ``mj_step``,
+    the sensors in the last only), timed inside ``episodes`` seeded episodes of ``policy`` per object."""
+    step, spent = GraspPhysics.step, []
 
+    def timed(physics, n):
+        start = time.process_time()
+        step(physics, n)
+        spent.append(time.process_time() - start)
 
-def mj_step_seconds(record: list, frame_skip: int) -> float:
-    """CPU seconds of ``mj_step`` per control step (``frame_skip`` physics steps), replaying ``record``."""
-    steps, elapsed = 0, 0.0
-    for model, qpos, qvel, act, controls in record:
-        data = mujoco.MjData(model)
-        data.qpos[:], data.qvel[:], data.act[:] = qpos, qvel, act
-        mujoco.mj_forward(model, data)
-        for ctrl, gains in controls:
-            data.ctrl[:] = ctrl
-            model.actuator_gainprm[:, 0] = gains
-            model.actuator_biasprm[:, 1] = np.where(model.actuator_biastype > 0, -gains, 0.0)
-            start = time.process_time()
-            if frame_skip > 1:                         # as GraspPhysics.step: sensors in the last substep only
-                model.opt.disableflags |= NO_SENSORS
-                mujoco.mj_step(model, data, nstep=frame_skip - 1)
-                model.opt.disableflags &= ~NO_SENSORS
-            mujoco.mj_step(model, data)
-            elapsed += time.process_time() - start
-            steps += 1
-    return elapsed / steps
+    GraspPhysics.step = timed
+    try:
+        for k, name in enumerate(OBJECT_NAMES):
+            for i in range(episodes):
+                rollout(env, policy, seeds.EXPERIMENTS + 900_000 + 1000 * k + i, {"object": name})
+    finally:
+        GraspPhysics.step = step
+    return float(np.mean(spent))
 
 
 def main():
@@ -108,11 +90,11 @@ def main():
     if args.episodes < 1 or args.repeats < 1:
         parser.error(f"--episodes {args.episodes} --repeats {args.repeats} are invalid: allowed: integers >= 1")
     env = TactileGraspEnv(object="all", touch=True)
-    record = record_episodes(env, load_policy(SHIPPED, env), args.episodes)
-    per_step = min(mj_step_seconds(record, env.frame_skip) for _ in range(args.repeats))
+    policy = load_policy(SHIPPED, env)
+    per_step = min(mj_step_seconds(env, policy, args.episodes) for _ in range(args.repeats))
     print(f"mj_step: {1e3 * per_step:.3f} ms of CPU per control step ({env.frame_skip} steps of "
-          f"{env.model.opt.timestep * 1e3:g} ms), the best of {args.repeats} replays of "
-          f"{len(record)} episodes of {SHIPPED.name}")
+          f"{env.model.opt.timestep * 1e3:g} ms), the best of {args.repeats} rounds of "
+          f"{args.episodes * len(OBJECT_NAMES)} episodes of {SHIPPED.name}")
     counts = counted_steps(env)
     print(f"\n| work | control steps | mj_step alone, CPU min |\n|---|---|---|")
     for name, steps in counts.items():

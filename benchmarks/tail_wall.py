@@ -245,17 +245,22 @@ def cmd_actions(args):
         print(f"{run}: mean x action over the recenter phase at forced errors on the sphere\n  " + ", ".join(row))
 
 
-def cmd_hybrid(args):
+def _oracle_recenter(policy):
+    """``policy`` everywhere but in the recenter phase, where the oracle's hand actions (0-3) replace its own."""
     from tactile_tutorial.baselines import oracle_policy
-    run = Path(args.runs[0])
-    env, policy = _policy(run)
 
-    def hybrid(obs, task):
+    def act(obs, task):
         action = np.array(policy(obs, task), dtype=np.float32)
         if task.phase == "recenter":
-            action[:4] = oracle_policy(obs, task)[:4]  # the oracle's hand in the recenter phase, the policy elsewhere
+            action[:4] = oracle_policy(obs, task)[:4]
         return action
+    return act
 
+
+def cmd_hybrid(args):
+    run = Path(args.runs[0])
+    env, policy = _policy(run)
+    hybrid = _oracle_recenter(policy)
     levels = (0.022, 0.026, 0.028, 0.030, 0.033)
     print(f"{run}: success on forced sphere errors (4 per size and sign), and the return at each size")
     print("| | " + " | ".join(f"{x * 1e3:.0f} mm" for x in levels) + " |\n|---|" + "---|" * len(levels))
@@ -270,7 +275,6 @@ def cmd_hybrid(args):
 def cmd_noise(args):
     """Success as in training: the policy's actions plus Gaussian noise of the run's final ``train/std``."""
     import csv
-    from tactile_tutorial.baselines import oracle_policy
     run = Path(args.runs[0])
     env, policy = _policy(run)
     rows = list(csv.DictReader(open(run / "progress.csv")))
@@ -283,10 +287,8 @@ def cmd_noise(args):
             action = mean + rng.normal(0.0, std, mean.shape).astype(np.float32)
             if task.phase == "recenter" and recenter == "mean":
                 action[:4] = mean[:4]
-            elif task.phase == "recenter" and recenter == "oracle":
-                action[:4] = oracle_policy(obs, task)[:4]
             return np.clip(action, -1.0, 1.0)
-        return act
+        return _oracle_recenter(act) if recenter == "oracle" else act
 
     levels = (0.0, 0.018, 0.026, 0.030)
     print(f"{run}: success with training's action noise (std {std:.2f}, its final train/std), forced sphere errors, "
