@@ -33,21 +33,28 @@ def zero_policy(obs, env) -> np.ndarray:
     return np.zeros(env.action_space.shape, np.float32)
 
 
-def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0, lag: int = 0):
+def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0, lag: int = 0, options=None):
     """Observations at the first recenter step and the hand correction (x, y) that would centre the grasp.
 
     The default motion runs with no correction up to that step, as it does for any policy that has not yet
     acted. ``lag`` > 0 takes the observation that many (uncorrected) steps later instead: does what the
-    observation says about the error fade while a memoryless policy acts? Returns ``(X, Y, objects)``.
+    observation says about the error fade while a memoryless policy acts? ``options``: one reset-options dict
+    (or None) per episode, as ``env.reset`` takes them, e.g. ``{"object": "sphere", "pose_error": [0.03, 0, 0, 0]}``
+    to force an object and an error. Episode ``i`` plays seed ``seed + i``. Returns ``(X, Y, objects)``.
     """
     check_instance("decision_point_dataset: env", env, TactileGraspEnv, "a TactileGraspEnv")
     check_number("decision_point_dataset: n_episodes", n_episodes, low=1, integer=True)
     check_number("decision_point_dataset: seed", seed, low=0, integer=True)
     longest = env.schedule.total - env.schedule.start("recenter")
     check_number("decision_point_dataset: lag", lag, low=0, high=longest, integer=True)
+    if options is None:
+        options = [None] * n_episodes
+    elif not isinstance(options, (list, tuple)) or len(options) != n_episodes:
+        raise ValueError(f"decision_point_dataset: options={shown(options)} is invalid: allowed: None or a list of "
+                         f"n_episodes={n_episodes} reset-options dicts (or None), one per episode")
     X, Y, names = [], [], []
-    for episode in range(n_episodes):
-        done = rollout(env, zero_policy, seed + episode, stop_at=env.schedule.start("recenter") + lag)
+    for episode, chosen in enumerate(options):
+        done = rollout(env, zero_policy, seed + episode, chosen, stop_at=env.schedule.start("recenter") + lag)
         X.append(done["observation"])
         Y.append(env.grasp_correction_to_truth()[:2])
         names.append(done["info"]["object"])

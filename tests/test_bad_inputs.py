@@ -678,6 +678,8 @@ CASES: list[Case] = [Case(*row) for row in [
     ("decoder_baseline(True, n_fit=20, n_eval=1, seed=-1)", lambda: information.decoder_baseline(True, n_fit=20, n_eval=1, seed=-1), ValueError, q("decoder_baseline: seed=-1 is invalid")),
     ("decoder_baseline(True, n_fit=20, n_eval=1, objekt='x')", lambda: information.decoder_baseline(True, n_fit=20, n_eval=1, objekt="x"), TypeError, q("unexpected keyword argument 'objekt'")),
     ("decision_point_dataset(env, -1)", lambda: information.decision_point_dataset(env(), -1), ValueError, q("decision_point_dataset: n_episodes=-1 is invalid")),
+    ("decision_point_dataset(env, 2, options=[{}]) (one dict for two episodes)", lambda: information.decision_point_dataset(env(), 2, options=[{}]), ValueError, q("decision_point_dataset: options=[{}] is invalid: allowed: None or a list of n_episodes=2")),
+    ("decision_point_dataset(env, 1, options=[{'objekt': 'sphere'}])", lambda: information.decision_point_dataset(env(), 1, options=[{"objekt": "sphere"}]), ValueError, q("unknown keys ['objekt']")),
     ("decision_point_dataset(env, 1, lag=100) (past the episode)", lambda: information.decision_point_dataset(env(), 1, lag=100), ValueError, q("decision_point_dataset: lag=100 is invalid: allowed: an integer >= 0 and <= 23")),
     ("RidgeModel.fit(X, Y of other rows)", lambda: information.RidgeModel.fit(np.ones((4, 2)), np.ones((3, 2))), ValueError, q("RidgeModel.fit: X of shape (4, 2) and Y of shape (3, 2) are invalid")),
     ("NearestNeighbours.fit(X, Y, k=10) with 4 rows", lambda: information.NearestNeighbours.fit(np.eye(4), np.ones((4, 2)), k=10), ValueError, q("NearestNeighbours.fit: k=10 is invalid")),

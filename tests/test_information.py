@@ -27,6 +27,19 @@ def test_decision_point_is_the_first_recenter_step_and_targets_are_the_true_corr
     assert np.allclose(Y[:, 1], -errors[:, 1], atol=0.006)
 
 
+def test_options_force_the_object_and_the_error_of_each_episode():
+    env = TactileGraspEnv(object=["column", "sphere"])
+    errors = [0.02, -0.01, 0.0]
+    options = [{"object": "column", "pose_error": [x, 0.0, 0.0, 0.0]} for x in errors]
+    X, Y, names = decision_point_dataset(env, 3, seed=5, options=options)
+    assert names == ["column"] * 3
+    # the column stays put across the pads (x): the correction is minus the forced error
+    assert np.allclose(Y[:, 0], -np.array(errors), atol=0.001)
+    # None is the env's own draw: the same episodes as no options at all
+    assert np.array_equal(decision_point_dataset(env, 2, seed=5, options=[None, None])[0],
+                          decision_point_dataset(env, 2, seed=5)[0])
+
+
 def test_a_perfect_prediction_recenters_like_the_oracle():
     env = TactileGraspEnv(object="column")
 
