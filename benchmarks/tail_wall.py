@@ -14,7 +14,8 @@ the policy's own shape (128, 128, tanh) fitted by regression on 2,500 episodes o
 (``train_noise_scale`` 1.5). Both then read forced errors (``evaluation.pose_error_grid``). ``actions`` prints a
 policy's mean x action over the recenter phase at forced errors (1.0 moves the hand ``max_hand_step`` a step).
 ``hybrid`` plays a run with the oracle's hand actions in the recenter phase only (its own everywhere else), and
-prints both success and the return (the reward PPO maximises) on forced errors. ``noise`` plays a run as training
+prints both success and the return (the reward PPO maximises) on forced errors, then success on ``seeds.SWEEP`` (100
+per object) with and without the swap. ``noise`` plays a run as training
 does, with Gaussian action noise of its final ``train/std`` (``progress.csv``), also with the hand's recenter
 actions noise-free or the oracle's.
 
@@ -39,7 +40,7 @@ import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
 from tactile_tutorial import noise, observation, reward, runs, seeds
 from tactile_tutorial.evaluation import evaluate, evaluate_errors, load_policy, pose_error_grid
 from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
-from tactile_tutorial.information import NearestNeighbours, informative_columns, zero_policy
+from tactile_tutorial.information import NearestNeighbours, decision_point_dataset, informative_columns
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.parallel import one_thread
 from tactile_tutorial.rollout import rollout
@@ -107,20 +108,17 @@ def fit_mlp(X: np.ndarray, Y: np.ndarray, steps: int = 3000):
 
 
 def decision_points(env, first_seed: int, errors, objects=None):
-    """Observations at the first recenter step (the default motion until then) and the hand correction (x, y) that
-    centres the grasp, one episode per entry of ``errors`` (a forced x error in m, or None: the env's own draw), on
-    ``objects[i % len(objects)]`` (default: the sphere)."""
+    """``information.decision_point_dataset`` (X, Y) with one episode per entry of ``errors`` (a forced x error in
+    m, y and z drawn at 3 mm, or None: the env's own draw), on ``objects[i % len(objects)]`` (default: the sphere)."""
     objects = objects or ["sphere"]
     rng = np.random.default_rng(first_seed)
-    X, Y = [], []
+    options = []
     for i, x in enumerate(errors):
-        options = {"object": objects[i % len(objects)]}
+        options.append({"object": objects[i % len(objects)]})
         if x is not None:
-            options["pose_error"] = [x, rng.normal(0, 0.003), rng.normal(0, 0.003), 0.0]
-        out = rollout(env, zero_policy, first_seed + i, options, stop_at=env.schedule.start("recenter"))
-        X.append(out["observation"])
-        Y.append(env.grasp_correction_to_truth()[:2])
-    return np.array(X), np.array(Y)
+            options[-1]["pose_error"] = [x, rng.normal(0, 0.003), rng.normal(0, 0.003), 0.0]
+    X, Y, _ = decision_point_dataset(env, len(options), seed=first_seed, options=options)
+    return X, Y
 
 
 def _decoded_correction():
@@ -160,6 +158,91 @@ def _gsde():
     sb3.PPO.__init__, policies.ActorCriticPolicy.__init__ = ppo, policy
 
 
+def _std_anneal(end: float):
+    """The action noise's std fixed (not learned) and lowered linearly from its initial 0.37 to ``end`` over the
+    run: early noise to find the large corrections, late quiet so that the grasps they lead to pay off."""
+    def patch():
+        import stable_baselines3 as sb3
+        ppo_init, collect = sb3.PPO.__init__, sb3.PPO.collect_rollouts
+        _record_total()
+
+        def init(self, *args, **kwargs):
+            ppo_init(self, *args, **kwargs)
+            self.policy.log_std.requires_grad_(False)
+
+        def rollouts(self, *args, **kwargs):
+            start, done = float(np.exp(self.policy_kwargs.get("log_std_init", 0.0))), self.num_timesteps / self.run_total
+            self.policy.log_std.data.fill_(float(np.log((1 - done) * start + done * end)))
+            return collect(self, *args, **kwargs)
+
+        sb3.PPO.__init__, sb3.PPO.collect_rollouts = init, rollouts
+    return patch
+
+
+def _record_total(extra=None):
+    """Patch ``PPO.learn`` to note the run's total steps on the model (``run_total``: the steps done when it is
+    called plus those asked for) and, if given, to add ``extra()`` (a callback) to its callbacks."""
+    import stable_baselines3 as sb3
+    learn = sb3.PPO.learn
+
+    def learn_noting_total(self, total_timesteps, callback=None, **kwargs):
+        self.run_total = self.num_timesteps + total_timesteps
+        added = [] if extra is None else [extra()]
+        return learn(self, total_timesteps, callback=[*(callback or []), *added], **kwargs)
+
+    sb3.PPO.learn = learn_noting_total
+
+
+def _teacher(decay: bool, steps: int = 20, dims: int = 4, lr: float = 1e-3, batch: int = 512, keep: int = 30_000):
+    """A method change: PPO plus a privileged teacher for one decision. Before each rollout, ``steps`` Adam steps
+    pull the actor's mean hand actions (the first ``dims`` of x, y, z, yaw) toward the oracle's (``baselines.oracle_policy``) on the recenter
+    states the learner itself visited (the last ``keep`` of them, as DAgger aggregates); with ``decay`` the
+    teacher's steps fall linearly to none by the end of the run, so the last updates are PPO's alone."""
+    def patch():
+        import stable_baselines3 as sb3
+        import torch
+        from stable_baselines3.common.callbacks import BaseCallback
+        from tactile_tutorial.baselines import oracle_policy
+
+        class Teacher(BaseCallback):
+            def _on_training_start(self):
+                policy = self.model.policy
+                self.params = [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
+                self.adam = torch.optim.Adam(self.params, lr=lr)
+                self.X, self.Y = [], []
+                self.rng = np.random.default_rng(0)
+
+            def _on_step(self):
+                obs = self.locals["new_obs"]
+                for i, env in enumerate(self.training_env.get_attr("unwrapped")):
+                    if env.phase == "recenter":   # the state the next action is taken in
+                        self.X.append(np.array(obs[i], dtype=np.float32))
+                        self.Y.append(oracle_policy(None, env)[:dims])
+                return True
+
+            def _on_rollout_start(self):   # after PPO's update, so that its ratios are against the acting policy
+                self.X, self.Y = self.X[-keep:], self.Y[-keep:]
+                if not self.X:
+                    return
+                n = steps
+                if decay:
+                    n = int(round(steps * (1 - self.model.num_timesteps / self.model.run_total)))
+                policy, loss = self.model.policy, None
+                X, Y = torch.tensor(np.array(self.X)), torch.tensor(np.array(self.Y))
+                for _ in range(n):
+                    pick = torch.as_tensor(self.rng.integers(0, len(X), min(batch, len(X))))
+                    mean = policy.action_net(policy.mlp_extractor.forward_actor(policy.extract_features(X[pick])))
+                    loss = torch.mean((mean[:, :dims] - Y[pick]) ** 2)
+                    self.adam.zero_grad()
+                    loss.backward()
+                    self.adam.step()
+                self.logger.record("teacher/loss", float("nan") if loss is None else float(loss.detach()))
+                self.logger.record("teacher/steps", n)
+
+        _record_total(Teacher)
+    return patch
+
+
 VARIANTS = {
     "hand_offset-40": ({"reward": {"hand_offset": -40.0}}, _add_hand_offset),
     "hand_offset-100": ({"reward": {"hand_offset": -100.0}}, _add_hand_offset),
@@ -170,8 +253,16 @@ VARIANTS = {
     "decoded_correction": ({}, _decoded_correction),
     "log_std_init-1.5": ({}, None, {"log_std_init": -1.5}),
     "log_std_init-2.0": ({}, None, {"log_std_init": -2.0}),
+    "log_std_init-0.7": ({}, None, {"log_std_init": -0.7}),
+    "log_std_init-0.4": ({}, None, {"log_std_init": -0.4}),
     "gsde-3.0": ({}, _gsde, {"log_std_init": -3.0}),
     "gsde-2.5": ({}, _gsde, {"log_std_init": -2.5}),
+    "std_anneal0.10": ({}, _std_anneal(0.10)),
+    "std_anneal0.05": ({}, _std_anneal(0.05)),
+    "teacher": ({}, _teacher(decay=False)),
+    "teacher_decay": ({}, _teacher(decay=True)),
+    "teacher_xy": ({}, _teacher(decay=False, dims=2)),
+    "teacher_xy_decay": ({}, _teacher(decay=True, dims=2)),
 }
 """name: (env arguments, patch of this process[, TrainConfig fields]).
 
@@ -182,9 +273,13 @@ VARIANTS = {
 - ``decoded_correction``: a method change, a touch slice holding the correction an MLP fitted by regression reads
   from the held slices (a decoder in front of PPO; fitted on ``seeds.EXPERIMENTS`` + 1,150,000 .., in every
   process that plays the run);
-- ``log_std_init``: less exploration noise from the start (std 0.22 or 0.14 instead of 0.37);
+- ``log_std_init``: less exploration noise from the start (std 0.22 or 0.14 instead of 0.37), or more (0.50, 0.67);
 - ``gsde``: state-dependent exploration (``_gsde``), its noise weights' log std -3.0 or -2.5 (the noise on an action
-  is the policy's 128 features times them)."""
+  is the policy's 128 features times them);
+- ``std_anneal``: the noise's std fixed and lowered linearly from 0.37 to 0.10 or 0.05 over the run;
+- ``teacher``: a method change, PPO plus a supervised pull of the recenter's hand actions toward the oracle's
+  (``_teacher``): on all four hand actions or on x and y only (``_xy``), 20 Adam steps before each rollout, or
+  falling linearly to none by the end (``_decay``)."""
 
 
 def _apply(variant: str) -> tuple[dict, dict]:
@@ -270,6 +365,10 @@ def cmd_hybrid(args):
                                                                           "pose_error": [x, 0.0, 0.0, 0.0]})["return"]
                             for k in range(4)]) for x in levels]
         print(f"| {name} | " + " | ".join(f"{w.mean():.2f} (return {r:+.1f})" for w, r in zip(wins, returns)) + " |")
+    print(f"\n{run}: success on seeds.SWEEP, 100 per object ({' / '.join(OBJECT_NAMES)})")
+    for name, p in (("the policy", policy), ("the oracle's hand in recenter, the policy elsewhere", hybrid)):
+        outcomes = evaluate(p, env, list(OBJECT_NAMES), n_trials=100, seed=seeds.SWEEP)
+        print(f"| {name} | " + " / ".join(f"{100 * np.mean(outcomes[o]):.0f}" for o in OBJECT_NAMES) + " |")
 
 
 def cmd_noise(args):

@@ -162,18 +162,30 @@ def r_squared(Y: np.ndarray, prediction: np.ndarray) -> np.ndarray:
 
 
 class RecenterController:
-    """Re-centre the hand on a model's prediction during the recenter phase; no other correction."""
+    """Re-centre the hand on a model's prediction during the recenter phase.
 
-    def __init__(self, model: RidgeModel):
+    Alone (``base=None``) it makes no other correction: the decoder baseline. With ``base``, a policy
+    (``policy(obs, env) -> action``, e.g. a trained PPO policy from ``evaluation.load_policy``), it plays
+    ``base``'s actions everywhere and replaces only their hand x and y in the recenter phase: a learned policy
+    whose one decision, how far to re-centre, a supervised decoder makes instead.
+    """
+
+    def __init__(self, model: RidgeModel, base=None):
         if not callable(getattr(model, "predict", None)):
             raise TypeError(f"RecenterController: model={shown(model)} is invalid: allowed: a fitted model with "
                             "predict(X) (RidgeModel, NearestNeighbours)")
-        self.model = model
+        if base is not None and not callable(base):
+            raise TypeError(f"RecenterController: base={shown(base)} is invalid: allowed: None or a policy, "
+                            "policy(obs, env) -> action")
+        self.model, self.base = model, base
         self._target = None
 
     def __call__(self, obs, env: TactileGraspEnv) -> np.ndarray:
         env = env.unwrapped
-        action = np.zeros(env.action_space.shape, dtype=np.float32)
+        if self.base is None:
+            action = np.zeros(env.action_space.shape, dtype=np.float32)
+        else:
+            action = np.array(self.base(obs, env), dtype=np.float32)
         if env.phase == "recenter":
             if self._target is None or env.elapsed_steps == env.schedule.start("recenter"):
                 self._target = self.model.predict(obs)[0]

@@ -683,6 +683,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("decision_point_dataset(env, 1, lag=100) (past the episode)", lambda: information.decision_point_dataset(env(), 1, lag=100), ValueError, q("decision_point_dataset: lag=100 is invalid: allowed: an integer >= 0 and <= 23")),
     ("RidgeModel.fit(X, Y of other rows)", lambda: information.RidgeModel.fit(np.ones((4, 2)), np.ones((3, 2))), ValueError, q("RidgeModel.fit: X of shape (4, 2) and Y of shape (3, 2) are invalid")),
     ("NearestNeighbours.fit(X, Y, k=10) with 4 rows", lambda: information.NearestNeighbours.fit(np.eye(4), np.ones((4, 2)), k=10), ValueError, q("NearestNeighbours.fit: k=10 is invalid")),
+    ("RecenterController(model, base=3)", lambda: information.RecenterController(information.RidgeModel(np.zeros(1), np.ones(1), np.zeros((3, 2))), base=3), TypeError, q("RecenterController: base=3 is invalid: allowed: None or a policy")),
     ("RecenterController(3)", lambda: information.RecenterController(3), TypeError, q("RecenterController: model=3 is invalid")),
     ("tt.budget(full='a', fast=1)", lambda: tt.budget(full="a", fast=1), ValueError, q("budget: full='a', fast=1 are invalid")),
     ("tt.budget(full=100, fast='10')", lambda: tt.budget(full=100, fast="10"), ValueError, q("budget: full=100, fast='10' are invalid")),

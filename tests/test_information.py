@@ -2,6 +2,7 @@ import numpy as np
 
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.information import RecenterController, RidgeModel, decision_point_dataset, r_squared
+from tactile_tutorial.rollout import rollout
 
 
 def test_ridge_recovers_a_quadratic_relation():
@@ -51,3 +52,27 @@ def test_a_perfect_prediction_recenters_like_the_oracle():
 
     controller = RecenterController(Truth())
     assert rollout(env, controller, 0, {"pose_error": [0.025, 0.0, 0.0, 0.0]})["info"]["is_success"]
+
+
+def test_a_base_policy_keeps_every_action_but_the_recenter_hand_x_y():
+    env = TactileGraspEnv(object="sphere")
+
+    def base(obs, env):
+        return np.full(env.action_space.shape, 0.3, dtype=np.float32)
+
+    class Truth:
+        said = []
+
+        def predict(self, obs):
+            self.said.append(env.grasp_correction_to_truth()[:2])
+            return self.said[-1][None]
+
+    out = rollout(env, RecenterController(Truth(), base=base), 0, {"pose_error": [0.03, 0.0, 0.0, 0.0]},
+                  record=["actions"])
+    actions, recenter = out["actions"], slice(env.schedule.start("recenter"), env.schedule.end("recenter"))
+    outside = np.ones(len(actions), bool)
+    outside[recenter] = False
+    assert (actions[outside] == np.float32(0.3)).all() and (actions[recenter, 2:] == np.float32(0.3)).all()
+    # asked once, at the first recenter step; the hand then moves by what it said (x < 0 at +30 mm)
+    assert len(Truth.said) == 1 and Truth.said[0][0] < -0.03
+    assert np.isclose(actions[recenter, 0].sum() * env.action_scale[0], Truth.said[0][0], atol=1e-6)

@@ -101,3 +101,23 @@ def test_what_this_shows_quotes_the_shipped_paper_style_table():
     assert f"(lowest: the {lowest}, {100 * arms['touch'][lowest]['mean']:.1f} %, seeds {seeds_})" in flat
     per_seed = {arm: [sum(v["per_seed"][i] for v in arms[arm].values()) for i in range(3)] for arm in arms}
     assert "Every touch seed beat every no-touch seed" in flat and min(per_seed["touch"]) > max(per_seed["no_touch"])
+
+
+def test_the_decoded_recenter_tables_in_the_readme_are_the_shipped_ones():
+    """The README quotes `benchmarks/decoded_recenter.py table`'s outputs for the paper-style and the test seeds,
+    verbatim, and the tables' files hold what the outcomes behind them say."""
+    import json
+
+    import numpy as np
+
+    root = Path(__file__).parents[1] / "assets" / "decoded_recenter"
+    quoted = README.split("<!-- decoded-recenter -->", 1)[1].split("<!-- /decoded-recenter -->", 1)[0]
+    for split in ("evaluation", "test"):
+        table = (root / f"{split}.md").read_text().strip()
+        assert table in quoted, split
+        cards = json.loads((root / f"{split}_touch.json").read_text())["cards"]
+        for name in ("column", "capsule", "ellipsoid", "sphere", "cuboid"):
+            mean = np.mean([np.mean(c[split]["outcomes"][name]) for c in cards])
+            row = next(line for line in table.splitlines() if line.startswith("| PPO with touch, decoded recenter"))
+            cell = row.split(" | ")[1 + ("column", "capsule", "ellipsoid", "sphere", "cuboid").index(name)]
+            assert cell.startswith(f"{100 * mean:.1f} ("), (split, name, cell)

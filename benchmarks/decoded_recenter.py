@@ -1,0 +1,169 @@
+"""Issue 12: the shipped PPO policies with one decision, the recenter's size, made by a supervised decoder.
+
+    .venv/bin/python benchmarks/decoded_recenter.py play --split sweep --arm touch        # one arm, one seed set
+    .venv/bin/python benchmarks/decoded_recenter.py play --split evaluation --arm no_touch
+    .venv/bin/python benchmarks/decoded_recenter.py table --split evaluation               # both arms' tables
+
+PPO with this recipe does not learn how far to re-centre past ~24 mm of error (``benchmarks/tail_wall.py``), though
+its observation holds the answer and the rest of its grasp works when the oracle makes that one move. So here each
+shipped run keeps every action but the hand's x and y in the recenter phase, which the decoder baseline's k-NN makes
+instead (``information.RecenterController(model, base=policy)``: the same decoder, fitted the same way, as the
+``decoder baseline (k-NN)`` rows of the results: 600 episodes from ``seeds.DECODER_FIT``, one fit per arm on that
+arm's own observation). A method change, not the paper's: the decoder learns from the true pose, which a simulator
+gives and a robot does not (a teacher for one decision).
+
+``play`` evaluates the composed policies of one arm's runs (``assets/checkpoints``, or ``--runs``) on one seed set:
+``sweep`` (``seeds.SWEEP``, where the composition was chosen), ``evaluation`` (seeds 0..99, the paper-style table) or
+``test`` (``seeds.TEST``, 500 per object, played once). It writes ``OUT/<split>_<arm>.json`` (default OUT:
+``assets/decoded_recenter``). ``table`` prints both arms from those files beside the runs' own outcomes on the same
+seeds (their model cards; for ``sweep``, which the cards do not hold, ``play`` plays the runs alone too): per object the mean over training seeds
+and the two-level bootstrap interval, and McNemar's paired test for touch against no touch, and for each arm
+composed against alone; and writes it to ``OUT/<split>.md`` (the README quotes them).
+"""
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
+from tactile_tutorial import checkpoints, runs, seeds
+from tactile_tutorial.evaluation import load_policy
+from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
+from tactile_tutorial.information import NearestNeighbours, RecenterController, decision_point_dataset, informative_columns
+from tactile_tutorial.objects import OBJECT_NAMES
+from tactile_tutorial.parallel import one_thread
+from tactile_tutorial.results import arm_summary, evaluate_split
+from tactile_tutorial.statistics import paired_summary
+
+ROOT = Path(__file__).resolve().parents[1]
+SPLITS = {"sweep": (seeds.SWEEP, 100), "evaluation": (seeds.EVALUATION, 100), "test": (seeds.TEST, 500)}
+"""seed set: (first seed, trials per object). The cards' own splits are named "evaluation" and "test"."""
+N_FIT = 600
+
+
+def arm_runs(root: Path, arm: str) -> list[Path]:
+    found = runs.find_runs(root).get(arm, [])
+    if not found:
+        sys.exit(f"--runs={root} holds no {arm} runs: allowed: a folder of runs (as assets/checkpoints)")
+    return sorted(found, key=lambda r: runs.read_state(r)["config"]["seed"])
+
+
+def cmd_play(args):
+    one_thread()
+    first, trials = SPLITS[args.split]
+    trials = args.trials or trials
+    found = arm_runs(Path(args.runs), args.arm)
+    config = runs.read_state(found[0])["config"]
+    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **run_env_kwargs(config))
+    started = time.time()
+    X, Y, _ = decision_point_dataset(env, N_FIT, seed=seeds.DECODER_FIT)
+    decoder = NearestNeighbours.fit(X, Y, informative_columns(env))
+    cards = []
+    for run in found:
+        if (run / runs.MODEL_CARD).exists():
+            card = json.loads((run / runs.MODEL_CARD).read_text())
+        else:   # a run no `results` has scored yet: its best checkpoint by validation
+            state = runs.read_state(run)
+            card = {"checkpoint": state["best"], "seed": state["config"]["seed"],
+                    "sha256": checkpoints.digest(run / state["best"])}
+        policy = load_policy(run / card["checkpoint"], env, expected_digest=card["sha256"])
+        split = evaluate_split(RecenterController(decoder, base=policy), env, OBJECT_NAMES, trials, first)
+        cards.append({"arm": args.arm, "seed": card["seed"], "run": run.name, "sha256": card["sha256"], args.split: split})
+        if args.split not in card:   # the model card holds no outcomes on these seeds: the run alone too
+            cards[-1]["alone"] = evaluate_split(policy, env, OBJECT_NAMES, trials, first)
+        rates = split["success"]
+        print(f"{run}: " + " / ".join(f"{100 * rates[o]['rate']:.1f}" for o in OBJECT_NAMES), flush=True)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs.atomic_write_text(out / f"{args.split}_{args.arm}.json", json.dumps(
+        {"split": args.split, "trials_per_object": trials, "n_fit": N_FIT, "wall_time_s": round(time.time() - started),
+         "cards": cards}, indent=1))
+
+
+def _load(out: Path, split: str, arm: str) -> list[dict]:
+    path = out / f"{split}_{arm}.json"
+    if not path.exists():
+        sys.exit(f"{path} is missing: run `decoded_recenter.py play --split {split} --arm {arm}` first")
+    return json.loads(path.read_text())["cards"]
+
+
+def _row(label: str, summary: dict) -> str:
+    return f"| {label} | " + " | ".join(
+        f"{100 * summary[o]['mean']:.1f} ({100 * summary[o]['bootstrap_ci'][0]:.1f}–"
+        f"{100 * summary[o]['bootstrap_ci'][1]:.1f})" for o in OBJECT_NAMES) + " |"
+
+
+def _matrix(cards: list[dict], split: str) -> np.ndarray:
+    ordered = sorted(cards, key=lambda c: c["seed"])
+    return np.array([np.concatenate([c[split]["outcomes"][o] for o in OBJECT_NAMES]) for c in ordered], float)
+
+
+def _paired(label: str, a: np.ndarray, b: np.ndarray) -> str:
+    s = paired_summary(a, b)
+    return (f"- {label}: {100 * a.mean():.1f} % against {100 * b.mean():.1f} % pooled; first alone {s['a_only']}, "
+            f"second alone {s['b_only']}, exact one-sided McNemar p = {s['p_exact']:.2g}; difference "
+            f"{100 * s['difference'][0]:+.1f} to {100 * s['difference'][1]:+.1f} points (two-level bootstrap 95 %)")
+
+
+def cmd_table(args):
+    out, split = Path(args.out), args.split
+    composed = {arm: _load(out, split, arm) for arm in runs.ARMS}
+    own = {}
+    if all("alone" in c for arm in runs.ARMS for c in composed[arm]):
+        own = {arm: [{"seed": c["seed"], split: c["alone"]} for c in composed[arm]] for arm in runs.ARMS}
+    else:
+        for arm in runs.ARMS:
+            cards = [json.loads((Path(args.runs) / Path(c["run"]).name / runs.MODEL_CARD).read_text())
+                     for c in composed[arm]]
+            if [c["sha256"] for c in cards] != [c["sha256"] for c in composed[arm]]:
+                sys.exit(f"the {arm} runs changed since they were played: run `play` again")
+            own[arm] = cards
+    first, _ = SPLITS[split]
+    trials = composed["touch"][0][split]["trials_per_object"]
+    held = {c[split]["trials_per_object"] for arm in own for c in own[arm]} | {
+        c[split]["trials_per_object"] for arm in composed for c in composed[arm]}
+    if len(held) > 1:
+        sys.exit(f"the {split} outcomes hold {sorted(held)} trials per object (played and in the model cards): "
+                 f"allowed: one number; play with --trials {max(held)}")
+    lines = [f"Success on {trials} seeds per object from {first} (`{split}`), mean over training seeds "
+             f"{sorted(c['seed'] for c in composed['touch'])} (two-level bootstrap 95 %), %:", "",
+             "| | " + " | ".join(OBJECT_NAMES) + " |", "|---" + "|---" * len(OBJECT_NAMES) + "|"]
+    labels = {"touch": "with touch", "no_touch": "without touch"}
+    for arm in runs.ARMS:
+        if arm in own:
+            lines.append(_row(f"PPO {labels[arm]}, alone", arm_summary(own[arm], split)))
+        lines.append(_row(f"PPO {labels[arm]}, decoded recenter", arm_summary(composed[arm], split)))
+    lines.append("")
+    m = {arm: _matrix(composed[arm], split) for arm in runs.ARMS}
+    lines.append(_paired("decoded recenter, touch against no touch", m["touch"], m["no_touch"]))
+    for arm in own:
+        lines.append(_paired(f"{labels[arm]}, decoded recenter against alone", m[arm], _matrix(own[arm], split)))
+    runs.atomic_write_text(out / f"{split}.md", "\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name in ("play", "table"):
+        p = sub.add_parser(name)
+        p.add_argument("--split", choices=sorted(SPLITS), required=True)
+        p.add_argument("--out", default=str(ROOT / "assets" / "decoded_recenter"))
+        p.add_argument("--runs", default=str(ROOT / "assets" / "checkpoints"))
+        if name == "play":
+            p.add_argument("--arm", choices=runs.ARMS, required=True)
+            p.add_argument("--trials", type=int, default=None, help="per object (default: the split's)")
+    args = parser.parse_args()
+    if args.command == "play" and args.trials is not None and args.trials < 1:
+        sys.exit(f"--trials={args.trials} is invalid: allowed: an integer >= 1")
+    try:
+        {"play": cmd_play, "table": cmd_table}[args.command](args)
+    except (FileNotFoundError, ValueError) as exc:
+        sys.exit(f"decoded_recenter.py {args.command}: {exc}")
+
+
+if __name__ == "__main__":
+    main()
