@@ -15,7 +15,7 @@ gives and a robot does not (a teacher for one decision).
 ``play`` evaluates the composed policies of one arm's runs (``assets/checkpoints``, or ``--runs``) on one seed set:
 ``sweep`` (``seeds.SWEEP``, where the composition was chosen), ``evaluation`` (seeds 0..99, the paper-style table) or
 ``test`` (``seeds.TEST``, 500 per object, played once). It writes ``OUT/<split>_<arm>.json`` (default OUT:
-``assets/decoded_recenter``). ``table`` prints both arms from those files beside the runs' own outcomes on the same
+``assets/decoded_recenter``). ``table`` prints both arms (or the one played) from those files beside the runs' own outcomes on the same
 seeds (their model cards; for ``sweep``, which the cards do not hold, ``play`` plays the runs alone too): per object the mean over training seeds
 and the two-level bootstrap interval, and McNemar's paired test for touch against no touch, and for each arm
 composed against alone; and writes it to ``OUT/<split>.md`` (the README quotes them).
@@ -110,35 +110,37 @@ def _paired(label: str, a: np.ndarray, b: np.ndarray) -> str:
 
 def cmd_table(args):
     out, split = Path(args.out), args.split
-    composed = {arm: _load(out, split, arm) for arm in runs.ARMS}
+    played = [arm for arm in runs.ARMS if (out / f"{split}_{arm}.json").exists()] or list(runs.ARMS)
+    composed = {arm: _load(out, split, arm) for arm in played}   # one arm alone: no touch-against-no-touch test
     own = {}
-    if all("alone" in c for arm in runs.ARMS for c in composed[arm]):
-        own = {arm: [{"seed": c["seed"], split: c["alone"]} for c in composed[arm]] for arm in runs.ARMS}
+    if all("alone" in c for arm in composed for c in composed[arm]):
+        own = {arm: [{"seed": c["seed"], split: c["alone"]} for c in composed[arm]] for arm in composed}
     else:
-        for arm in runs.ARMS:
+        for arm in composed:
             cards = [json.loads((Path(args.runs) / Path(c["run"]).name / runs.MODEL_CARD).read_text())
                      for c in composed[arm]]
             if [c["sha256"] for c in cards] != [c["sha256"] for c in composed[arm]]:
                 sys.exit(f"the {arm} runs changed since they were played: run `play` again")
             own[arm] = cards
     first, _ = SPLITS[split]
-    trials = composed["touch"][0][split]["trials_per_object"]
+    trials = composed[played[0]][0][split]["trials_per_object"]
     held = {c[split]["trials_per_object"] for arm in own for c in own[arm]} | {
         c[split]["trials_per_object"] for arm in composed for c in composed[arm]}
     if len(held) > 1:
         sys.exit(f"the {split} outcomes hold {sorted(held)} trials per object (played and in the model cards): "
                  f"allowed: one number; play with --trials {max(held)}")
     lines = [f"Success on {trials} seeds per object from {first} (`{split}`), mean over training seeds "
-             f"{sorted(c['seed'] for c in composed['touch'])} (two-level bootstrap 95 %), %:", "",
+             f"{sorted(c['seed'] for c in composed[played[0]])} (two-level bootstrap 95 %), %:", "",
              "| | " + " | ".join(OBJECT_NAMES) + " |", "|---" + "|---" * len(OBJECT_NAMES) + "|"]
     labels = {"touch": "with touch", "no_touch": "without touch"}
-    for arm in runs.ARMS:
+    for arm in played:
         if arm in own:
             lines.append(_row(f"PPO {labels[arm]}, alone", arm_summary(own[arm], split)))
         lines.append(_row(f"PPO {labels[arm]}, decoded recenter", arm_summary(composed[arm], split)))
     lines.append("")
-    m = {arm: _matrix(composed[arm], split) for arm in runs.ARMS}
-    lines.append(_paired("decoded recenter, touch against no touch", m["touch"], m["no_touch"]))
+    m = {arm: _matrix(composed[arm], split) for arm in played}
+    if len(played) == 2:
+        lines.append(_paired("decoded recenter, touch against no touch", m["touch"], m["no_touch"]))
     for arm in own:
         lines.append(_paired(f"{labels[arm]}, decoded recenter against alone", m[arm], _matrix(own[arm], split)))
     runs.atomic_write_text(out / f"{split}.md", "\n".join(lines) + "\n")
