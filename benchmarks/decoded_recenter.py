@@ -29,13 +29,13 @@ from pathlib import Path
 import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
-from tactile_tutorial import checkpoints, runs, seeds
+from tactile_tutorial import runs, seeds
 from tactile_tutorial.evaluation import load_policy
 from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
 from tactile_tutorial.information import NearestNeighbours, RecenterController, decision_point_dataset, informative_columns
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.parallel import one_thread
-from tactile_tutorial.results import arm_summary, evaluate_split
+from tactile_tutorial.results import arm_summary, evaluate_split, outcome_matrix, training_card
 from tactile_tutorial.statistics import paired_summary
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,12 +63,8 @@ def cmd_play(args):
     decoder = NearestNeighbours.fit(X, Y, informative_columns(env))
     cards = []
     for run in found:
-        if (run / runs.MODEL_CARD).exists():
-            card = json.loads((run / runs.MODEL_CARD).read_text())
-        else:   # a run no `results` has scored yet: its best checkpoint by validation
-            state = runs.read_state(run)
-            card = {"checkpoint": state["best"], "seed": state["config"]["seed"],
-                    "sha256": checkpoints.digest(run / state["best"])}
+        # a run no `results` has scored yet: its best checkpoint by validation, as its model card would name it
+        card = json.loads((run / runs.MODEL_CARD).read_text()) if (run / runs.MODEL_CARD).exists() else training_card(run)
         policy = load_policy(run / card["checkpoint"], env, expected_digest=card["sha256"])
         split = evaluate_split(RecenterController(decoder, base=policy), env, OBJECT_NAMES, trials, first)
         cards.append({"arm": args.arm, "seed": card["seed"], "run": run.name, "sha256": card["sha256"], args.split: split})
@@ -94,11 +90,6 @@ def _row(label: str, summary: dict) -> str:
     return f"| {label} | " + " | ".join(
         f"{100 * summary[o]['mean']:.1f} ({100 * summary[o]['bootstrap_ci'][0]:.1f}–"
         f"{100 * summary[o]['bootstrap_ci'][1]:.1f})" for o in OBJECT_NAMES) + " |"
-
-
-def _matrix(cards: list[dict], split: str) -> np.ndarray:
-    ordered = sorted(cards, key=lambda c: c["seed"])
-    return np.array([np.concatenate([c[split]["outcomes"][o] for o in OBJECT_NAMES]) for c in ordered], float)
 
 
 def _paired(label: str, a: np.ndarray, b: np.ndarray) -> str:
@@ -138,11 +129,11 @@ def cmd_table(args):
             lines.append(_row(f"PPO {labels[arm]}, alone", arm_summary(own[arm], split)))
         lines.append(_row(f"PPO {labels[arm]}, decoded recenter", arm_summary(composed[arm], split)))
     lines.append("")
-    m = {arm: _matrix(composed[arm], split) for arm in played}
+    m = {arm: outcome_matrix(composed[arm], split=split) for arm in played}
     if len(played) == 2:
         lines.append(_paired("decoded recenter, touch against no touch", m["touch"], m["no_touch"]))
     for arm in own:
-        lines.append(_paired(f"{labels[arm]}, decoded recenter against alone", m[arm], _matrix(own[arm], split)))
+        lines.append(_paired(f"{labels[arm]}, decoded recenter against alone", m[arm], outcome_matrix(own[arm], split=split)))
     runs.atomic_write_text(out / f"{split}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -38,7 +38,7 @@ import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
 from tactile_tutorial import noise, observation, reward, runs, seeds
-from tactile_tutorial.evaluation import evaluate, evaluate_errors, load_policy, pose_error_grid
+from tactile_tutorial.evaluation import evaluate, evaluate_errors, load_policy, pose_error_grid, success_rates
 from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
 from tactile_tutorial.information import NearestNeighbours, decision_point_dataset, informative_columns
 from tactile_tutorial.objects import OBJECT_NAMES
@@ -367,8 +367,8 @@ def cmd_hybrid(args):
         print(f"| {name} | " + " | ".join(f"{w.mean():.2f} (return {r:+.1f})" for w, r in zip(wins, returns)) + " |")
     print(f"\n{run}: success on seeds.SWEEP, 100 per object ({' / '.join(OBJECT_NAMES)})")
     for name, p in (("the policy", policy), ("the oracle's hand in recenter, the policy elsewhere", hybrid)):
-        outcomes = evaluate(p, env, list(OBJECT_NAMES), n_trials=100, seed=seeds.SWEEP)
-        print(f"| {name} | " + " / ".join(f"{100 * np.mean(outcomes[o]):.0f}" for o in OBJECT_NAMES) + " |")
+        rates = success_rates(p, env, list(OBJECT_NAMES), n_trials=100, seed=seeds.SWEEP)
+        print(f"| {name} | " + " / ".join(f"{100 * rates[o]:.0f}" for o in OBJECT_NAMES) + " |")
 
 
 def cmd_noise(args):

@@ -110,14 +110,16 @@ def test_the_decoded_recenter_tables_in_the_readme_are_the_shipped_ones():
 
     import numpy as np
 
+    from tactile_tutorial.objects import OBJECT_NAMES
+
     root = Path(__file__).parents[1] / "assets" / "decoded_recenter"
     quoted = README.split("<!-- decoded-recenter -->", 1)[1].split("<!-- /decoded-recenter -->", 1)[0]
     for split in ("evaluation", "test"):
         table = (root / f"{split}.md").read_text().strip()
         assert table in quoted, split
         cards = json.loads((root / f"{split}_touch.json").read_text())["cards"]
-        for name in ("column", "capsule", "ellipsoid", "sphere", "cuboid"):
+        row = next(line for line in table.splitlines() if line.startswith("| PPO with touch, decoded recenter"))
+        for i, name in enumerate(OBJECT_NAMES):
             mean = np.mean([np.mean(c[split]["outcomes"][name]) for c in cards])
-            row = next(line for line in table.splitlines() if line.startswith("| PPO with touch, decoded recenter"))
-            cell = row.split(" | ")[1 + ("column", "capsule", "ellipsoid", "sphere", "cuboid").index(name)]
+            cell = row.split(" | ")[1 + i]
             assert cell.startswith(f"{100 * mean:.1f} ("), (split, name, cell)
