@@ -37,7 +37,7 @@ from tactile_tutorial.extras import MissingExtra
 from tactile_tutorial.information import MIN_FIT
 from tactile_tutorial.parallel import map_tasks, one_thread
 from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.results import (BASELINES, SET_BY_FLAGS, TEST_BASELINES, baseline_row, evaluate_run,
+from tactile_tutorial.results import (BASELINES, SET_BY_FLAGS, TEST_BASELINES, baseline_row, scoring_tasks,
                                       runs_physics, write_results)
 from tactile_tutorial.training import TrainConfig
 
@@ -428,17 +428,19 @@ def cmd_results(args) -> None:
         _fail(f"no trained runs (folders *_seed* with a {runs.STATE}) in {out}")
     physics = _one_step(out, [runs.read_state(run)["config"] for run in found])   # the baselines play it
     started = time.time()
-    # independent, seeded jobs: the runs first (the longest), then the baselines on each split
-    tasks = [(evaluate_run, (run, args.trials, OBJECT_NAMES, args.test_trials)) for run in found]
-    tasks += [(baseline_row, (label, args.trials, seeds.EVALUATION, args.decoder_fit, physics)) for label in BASELINES]
+    # independent, seeded jobs: the decoders first (the longest), then the runs and the scripted baselines, per env,
+    # split and object, each task playing every run and baseline of its env together (results.scoring_tasks)
+    decoders = [label for label in BASELINES if BASELINES[label].startswith("decoder")]
+    scripted = {"evaluation": [label for label in BASELINES if label not in decoders]}
     if args.test_trials:
-        tasks += [(baseline_row, (label, args.test_trials, seeds.TEST, args.decoder_fit, physics))
-                  for label in TEST_BASELINES]
-    done = map_tasks(tasks, args.jobs)
-    cards = done[:len(found)]
-    baselines = dict(zip(BASELINES, done[len(found):len(found) + len(BASELINES)]))
+        scripted["test"] = list(TEST_BASELINES)
+    scoring, assemble = scoring_tasks(found, args.trials, OBJECT_NAMES, args.test_trials, scripted, physics)
+    tasks = [(baseline_row, (label, args.trials, seeds.EVALUATION, args.decoder_fit, physics)) for label in decoders]
+    done = map_tasks(tasks + scoring, args.jobs)
+    cards, rows = assemble(done[len(tasks):])
+    baselines = {label: {**rows["evaluation"], **dict(zip(decoders, done[:len(tasks)]))}[label] for label in BASELINES}
     if args.test_trials:
-        test_baselines = dict(zip(TEST_BASELINES, done[len(found) + len(BASELINES):]))
+        test_baselines = {label: rows["test"][label] for label in TEST_BASELINES}
     else:  # the cards keep their test evaluations: keep the baselines scored on the same test seeds with them
         test_baselines = _previous_test_baselines(out, cards)
     eval_time = time.time() - started

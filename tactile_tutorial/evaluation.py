@@ -1,7 +1,8 @@
 """The paper's comparative experiment: seeded, deterministic success per object, and loading a trained policy.
 
 - ``evaluate`` runs episodes on seeds ``seed .. seed + n_trials - 1`` per object through ``rollout.rollout``
-  (the same seeds give the same table, exactly); ``success_rates`` is its mean per object;
+  (the same seeds give the same table, exactly); ``success_rates`` is its mean per object; ``evaluate_many``
+  gives several policies the same outcomes at less cost, playing each episode's idle prefix once;
 - ``load_policy`` loads a checkpoint as a policy and refuses an env whose observation does not match it;
 - ``success_table``: rates with Wilson intervals (``statistics``);
 - ``evaluate_errors`` on a ``pose_error_grid``: success at forced pose errors, e.g. the large errors across the
@@ -16,7 +17,7 @@ import numpy as np
 
 from tactile_tutorial import seeds
 from tactile_tutorial.grasp_env import TactileGraspEnv, recorded_physics
-from tactile_tutorial.rollout import as_policy, rollout
+from tactile_tutorial.rollout import as_policy, idle_policy, rollout
 from tactile_tutorial.checks import check_array, check_number, shown
 from tactile_tutorial.extras import require
 from tactile_tutorial.runs import resolve_checkpoint
@@ -33,15 +34,35 @@ def evaluate(policy, env: TactileGraspEnv, objects, n_trials: int = 100, seed: i
              stagger: int = 0) -> dict[str, list[bool]]:
     """Success of ``policy`` per object on seeds ``seed .. seed + n_trials - 1`` (object i's shifted by
     ``i * stagger``: validation uses it, so its objects do not share pose errors)."""
+    return evaluate_many({"policy": policy}, env, objects, n_trials, seed, stagger)["policy"]
+
+
+def evaluate_many(policies: dict, env: TactileGraspEnv, objects, n_trials: int = 100, seed: int = 0,
+                  stagger: int = 0) -> dict[str, dict[str, list[bool]]]:
+    """``evaluate`` for several policies on the same env and seeds, ``{name: {object: outcomes}}``, with each
+    outcome exactly ``evaluate``'s. Each episode's first ``env.schedule.idle_steps`` steps (the probe and the
+    release: the env ignores every action there) are played once, and every policy continues from that state
+    (``rollout(start=...)``): with the shipped schedule an episode of n policies costs 13 + 23 n control steps
+    instead of 36 n (``benchmarks/shared_prefix.py``). The policies must keep no memory of steps they did not see
+    (none in the package does: a ``RecenterController`` renews its target at the first recenter step)."""
     if isinstance(objects, str) or not isinstance(objects, (list, tuple)):
         raise ValueError(f"objects={objects!r} is invalid: allowed: a list of object names, e.g. ['sphere']")
+    if not isinstance(policies, dict) or not policies:
+        raise ValueError(f"policies={shown(policies)} is invalid: allowed: a non-empty dict {{name: policy}}")
     check_number("n_trials", n_trials, low=1, integer=True)
     check_number("seed", seed, low=0, integer=True)
     check_number("stagger", stagger, low=0, integer=True)
-    policy = as_policy(policy)
-    return {name: [bool(rollout(env, policy, s, {"object": name})["info"]["is_success"])
-                   for s in range(seed + i * stagger, seed + i * stagger + n_trials)]
-            for i, name in enumerate(objects)}
+    policies = {name: as_policy(p) for name, p in policies.items()}
+    shared = len(policies) > 1 and env.unwrapped is env and env.schedule.idle_steps > 0
+    outcomes = {name: {o: [] for o in objects} for name in policies}
+    for i, name in enumerate(objects):
+        for s in range(seed + i * stagger, seed + i * stagger + n_trials):
+            start = (rollout(env, idle_policy, s, {"object": name}, stop_at=env.schedule.idle_steps, keep_state=True)
+                     if shared else None)
+            for label, policy in policies.items():
+                out = (rollout(env, policy, start=start) if shared else rollout(env, policy, s, {"object": name}))
+                outcomes[label][name].append(bool(out["info"]["is_success"]))
+    return outcomes
 
 
 def success_rates(policy, env: TactileGraspEnv, objects, n_trials: int = 100, seed: int = 0,

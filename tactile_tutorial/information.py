@@ -20,17 +20,12 @@ from tactile_tutorial import seeds
 from tactile_tutorial.checks import check_array, check_choice, check_flag, check_instance, check_number, shown
 from tactile_tutorial.evaluation import success_rates
 from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.rollout import rollout
+from tactile_tutorial.rollout import idle_policy, rollout
 
 
 MIN_FIT = 5
 """``decoder_baseline`` fits on at least this many episodes: the knn model averages 5 neighbours, and fewer
 episodes than that would predict their mean whatever the observation."""
-
-
-def zero_policy(obs, env) -> np.ndarray:
-    """No correction (the default motion alone), as any policy that has not yet acted."""
-    return np.zeros(env.action_space.shape, np.float32)
 
 
 def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0, lag: int = 0, options=None):
@@ -54,7 +49,7 @@ def decision_point_dataset(env: TactileGraspEnv, n_episodes: int, seed: int = 0,
                          f"n_episodes={n_episodes} reset-options dicts (or None), one per episode")
     X, Y, names = [], [], []
     for episode, chosen in enumerate(options):
-        done = rollout(env, zero_policy, seed + episode, chosen, stop_at=env.schedule.start("recenter") + lag)
+        done = rollout(env, idle_policy, seed + episode, chosen, stop_at=env.schedule.start("recenter") + lag)
         X.append(done["observation"])
         Y.append(env.grasp_correction_to_truth()[:2])
         names.append(done["info"]["object"])

@@ -20,7 +20,7 @@ import numpy as np
 
 from tactile_tutorial import checkpoints, grasp_env, runs, seeds
 from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-from tactile_tutorial.evaluation import PAPER_TABLE, evaluate, load_policy, success_rates, success_table
+from tactile_tutorial.evaluation import PAPER_TABLE, evaluate, evaluate_many, load_policy, success_rates, success_table
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.information import decoder_baseline
 from tactile_tutorial.objects import OBJECT_NAMES
@@ -51,10 +51,15 @@ def evaluate_split(policy, env: TactileGraspEnv, objects, trials: int, first_see
     """A policy on seeds ``first_seed .. first_seed + trials - 1`` per object: the record a model card keeps."""
     started = time.time()
     outcomes = evaluate(policy, env, objects, n_trials=trials, seed=first_seed)
+    return split_record(outcomes, trials, first_seed, time.time() - started)
+
+
+def split_record(outcomes: dict[str, list[bool]], trials: int, first_seed: int, wall_time: float) -> dict:
+    """A model card's record of one split: its seeds, the success table and the outcomes, and the wall time."""
     return {"trials_per_object": trials, "seeds": seeds.describe(first_seed, trials), "deterministic": True,
             "success": success_table({"run": outcomes})["run"],
             "outcomes": {k: [int(x) for x in v] for k, v in outcomes.items()},
-            "wall_time_s": round(time.time() - started, 1)}
+            "wall_time_s": round(wall_time, 1)}
 
 
 def training_card(run_dir: Path, command_dir: Path | None = None) -> dict:
@@ -79,21 +84,86 @@ def training_card(run_dir: Path, command_dir: Path | None = None) -> dict:
     }
 
 
+SCRIPTED = {"floor": planned_pose_policy, "oracle": oracle_policy}
+"""the scripted baselines by kind (``BASELINES``' values): they read the env, not the observation."""
+
+
+def score_together(players: dict[str, tuple], touch: bool, env_kwargs: dict, object: str, trials: int,
+                   first_seed: int) -> tuple[dict[str, list[bool]], float]:
+    """One task of ``scoring_tasks``: on one env, one object and one split's seeds, every player at once
+    (``evaluation.evaluate_many``: each episode's idle prefix played once). ``players``: ``{label: (checkpoint,
+    sha256)}`` of trained runs, or ``{label: ("scripted", kind)}``. Returns the outcomes by label and the wall time."""
+    started = time.time()
+    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=touch, **env_kwargs)
+    policies = {label: SCRIPTED[b] if a == "scripted" else load_policy(a, env, expected_digest=b)
+                for label, (a, b) in players.items()}
+    outcomes = evaluate_many(policies, env, [object], n_trials=trials, seed=first_seed)
+    return {label: wins[object] for label, wins in outcomes.items()}, time.time() - started
+
+
+def scoring_tasks(run_dirs: list[Path], trials: int, objects=OBJECT_NAMES, test_trials: int = 0,
+                  scripted: dict | None = None, physics: dict | None = None):
+    """The evaluation of trained runs (their best checkpoints on the paper-style seeds and, with ``test_trials``,
+    the test seeds) and of scripted baselines (``scripted``: ``{"evaluation" | "test": [labels of BASELINES]}``,
+    played at ``physics``), as independent tasks for ``parallel.map_tasks``: one per env, split and object, each
+    playing every run and baseline of that env together. Returns ``(tasks, assemble)``; ``assemble(done)`` writes
+    each run's model card and returns ``(cards, {split: {label: rates}})``.
+
+    Runs whose envs are built with the same arguments share a task (the three seeds of an arm), and so do the
+    scripted baselines when the touch runs' env is theirs; every outcome is the one ``evaluate`` gives."""
+    scripted = scripted or {}
+    splits = {"evaluation": (trials, seeds.EVALUATION)}
+    if test_trials or scripted.get("test"):
+        splits["test"] = (test_trials or trials, seeds.TEST)
+    cards = [training_card(run) for run in run_dirs]
+    groups: dict[str, dict] = {}
+
+    def group(touch: bool, env_kwargs: dict) -> dict:
+        key = json.dumps([touch, env_kwargs], sort_keys=True)
+        return groups.setdefault(key, {"touch": touch, "env_kwargs": env_kwargs,
+                                       **{split: {} for split in splits}})
+
+    for run, card in zip(run_dirs, cards):
+        g = group(card["config"]["touch"], grasp_env.run_env_kwargs(card["config"]))
+        for split in ("evaluation", "test") if test_trials else ("evaluation",):
+            g[split][str(run)] = (str(run / card["checkpoint"]), card["sha256"])
+    step = {} if physics is None else grasp_env.run_env_kwargs({"physics": physics})
+    for split, labels in scripted.items():
+        for label in labels:
+            group(True, step)[split][label] = ("scripted", BASELINES[label])
+    planned = [((score_together, (g[split], g["touch"], g["env_kwargs"], name, n, first)), (split, name))
+               for g in groups.values() for split, (n, first) in splits.items() if g[split] for name in objects]
+    planned.sort(key=lambda t: -t[0][1][4] * len(t[0][1][0]))   # the longest first: two processes end together
+    tasks, where = [t for t, _ in planned], [w for _, w in planned]
+
+    def assemble(done: list) -> tuple[list[dict], dict]:
+        outcomes, spent = {}, {}
+        for (split, name), (per_label, seconds) in zip(where, done):
+            for label, wins in per_label.items():
+                outcomes.setdefault((split, label), {})[name] = wins
+                spent[(split, label)] = spent.get((split, label), 0.0) + seconds / len(per_label)
+        for run, card in zip(run_dirs, cards):
+            path = run / runs.MODEL_CARD
+            previous = json.loads(path.read_text()) if path.exists() else {}
+            for split in ("evaluation", "test") if test_trials else ("evaluation",):
+                n, first = splits[split]
+                wins = outcomes[(split, str(run))]
+                card[split] = split_record({o: wins[o] for o in objects}, n, first, spent[(split, str(run))])
+            if not test_trials and "test" in previous and previous.get("sha256") == card["sha256"]:
+                card["test"] = previous["test"]  # this checkpoint's one test evaluation, kept (not scored again)
+            runs.atomic_write_text(path, json.dumps(card, indent=1))
+        rows = {split: {label: {o: float(np.mean(outcomes[(split, label)][o])) for o in objects}
+                        for label in labels} for split, labels in scripted.items()}
+        return cards, rows
+
+    return tasks, assemble
+
+
 def evaluate_run(run_dir: Path, trials: int, objects=OBJECT_NAMES, test_trials: int = 0) -> dict:
     """Evaluate a run's best checkpoint on the paper-style seeds (``trials`` per object) and, if
     ``test_trials``, on the test seeds; write its model card; return it."""
-    card = training_card(run_dir)
-    config = card["config"]
-    env = TactileGraspEnv(object=list(objects), touch=config["touch"], **grasp_env.run_env_kwargs(config))
-    model = load_policy(run_dir / card["checkpoint"], env)
-    card["evaluation"] = evaluate_split(model, env, objects, trials, seeds.EVALUATION)
-    previous = json.loads((run_dir / runs.MODEL_CARD).read_text()) if (run_dir / runs.MODEL_CARD).exists() else {}
-    if test_trials:
-        card["test"] = evaluate_split(model, env, objects, test_trials, seeds.TEST)
-    elif "test" in previous and previous.get("sha256") == card["sha256"]:
-        card["test"] = previous["test"]  # this checkpoint's one test evaluation, kept (not scored again)
-    runs.atomic_write_text(run_dir / runs.MODEL_CARD, json.dumps(card, indent=1))
-    return card
+    tasks, assemble = scoring_tasks([Path(run_dir)], trials, objects, test_trials)
+    return assemble([f(*a) for f, a in tasks])[0][0]
 
 
 BASELINES = {
@@ -120,8 +190,7 @@ def baseline_row(label: str, trials: int, first_seed: int = seeds.EVALUATION, n_
         return decoder_baseline(kind == "decoder_touch", n_fit=n_fit, n_eval=trials, seed=first_seed,
                                 object=list(OBJECT_NAMES), **step)["success"]
     env = TactileGraspEnv(object=list(OBJECT_NAMES), **step)
-    policy = planned_pose_policy if kind == "floor" else oracle_policy
-    return success_rates(policy, env, OBJECT_NAMES, trials, seed=first_seed)
+    return success_rates(SCRIPTED[kind], env, OBJECT_NAMES, trials, seed=first_seed)
 
 
 TEST_BASELINES = ("trust the estimate (scripted floor)", "oracle (scripted ceiling)")

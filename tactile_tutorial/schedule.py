@@ -61,6 +61,8 @@ class PhaseSchedule:
         object.__setattr__(self, "_lengths", lengths)
         object.__setattr__(self, "_starts", starts)
         object.__setattr__(self, "_phase_of", tuple(p for p in PHASES for _ in range(lengths[p])))
+        acting = set(self.hand_phases) | set(self.finger_phases)
+        object.__setattr__(self, "_idle", next((i for i, p in enumerate(self._phase_of) if p in acting), self.total))
 
     @property
     def lengths(self) -> dict[str, int]:
@@ -71,6 +73,12 @@ class PhaseSchedule:
     def total(self) -> int:
         """Control steps in an episode (its ``max_episode_steps``)."""
         return len(self._phase_of)
+
+    @property
+    def idle_steps(self) -> int:
+        """The episode's first steps in which the env ignores every action (the probe and the release by default:
+        13): whatever a policy does there, the episode is the same, so it can be played once for many policies."""
+        return self._idle
 
     def start(self, phase: str) -> int:
         """The first step of ``phase`` (the number of steps before it)."""
