@@ -30,12 +30,12 @@ import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
 from tactile_tutorial import runs, seeds
-from tactile_tutorial.evaluation import load_policy
+from tactile_tutorial.evaluation import evaluate_many, load_policy
 from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
 from tactile_tutorial.information import NearestNeighbours, RecenterController, decision_point_dataset, informative_columns
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.parallel import one_thread
-from tactile_tutorial.results import arm_summary, evaluate_split, outcome_matrix, training_card
+from tactile_tutorial.results import arm_summary, outcome_matrix, split_record, training_card
 from tactile_tutorial.statistics import paired_summary
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,17 +61,26 @@ def cmd_play(args):
     started = time.time()
     X, Y, _ = decision_point_dataset(env, N_FIT, seed=seeds.DECODER_FIT)
     decoder = NearestNeighbours.fit(X, Y, informative_columns(env))
-    cards = []
+    # every run's composed policy (and, where its card holds no outcomes on these seeds, the run alone) plays the
+    # same episodes, each episode's idle prefix once (evaluation.evaluate_many: the outcomes are evaluate's)
+    cards, players = [], {}
     for run in found:
         # a run no `results` has scored yet: its best checkpoint by validation, as its model card would name it
         card = json.loads((run / runs.MODEL_CARD).read_text()) if (run / runs.MODEL_CARD).exists() else training_card(run)
         policy = load_policy(run / card["checkpoint"], env, expected_digest=card["sha256"])
-        split = evaluate_split(RecenterController(decoder, base=policy), env, OBJECT_NAMES, trials, first)
-        cards.append({"arm": args.arm, "seed": card["seed"], "run": run.name, "sha256": card["sha256"], args.split: split})
+        players[(run.name, args.split)] = RecenterController(decoder, base=policy)
         if args.split not in card:   # the model card holds no outcomes on these seeds: the run alone too
-            cards[-1]["alone"] = evaluate_split(policy, env, OBJECT_NAMES, trials, first)
-        rates = split["success"]
-        print(f"{run}: " + " / ".join(f"{100 * rates[o]['rate']:.1f}" for o in OBJECT_NAMES), flush=True)
+            players[(run.name, "alone")] = policy
+        cards.append({"arm": args.arm, "seed": card["seed"], "run": run.name, "sha256": card["sha256"]})
+    playing = time.time()
+    outcomes = evaluate_many(players, env, list(OBJECT_NAMES), trials, first)
+    share = (time.time() - playing) / len(players)
+    for card in cards:
+        for key in (args.split, "alone"):
+            if (card["run"], key) in players:
+                card[key] = split_record(outcomes[card["run"], key], trials, first, share)
+        rates = card[args.split]["success"]
+        print(f"{card['run']}: " + " / ".join(f"{100 * rates[o]['rate']:.1f}" for o in OBJECT_NAMES), flush=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     runs.atomic_write_text(out / f"{args.split}_{args.arm}.json", json.dumps(

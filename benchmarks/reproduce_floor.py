@@ -3,9 +3,10 @@
     .venv/bin/python benchmarks/reproduce_floor.py [--episodes 4] [--repeats 3]
 
 A run and ``reproduce`` can be no faster than the physics they simulate. This script counts the control steps each
-simulates, from the library's own settings (``TrainConfig``: steps rounded up to whole rollouts, one validation per
-checkpoint; ``reproduce``: both arms x 3 seeds, every run on the paper-style and the test seeds, the scripted
-baselines on both, the two decoders), then times ``mj_step`` alone per control step on the default scene, and prints
+simulates, from the library's own settings (``TrainConfig``: steps rounded up to whole rollouts, the idle prefixes
+its folded resets play, one validation per checkpoint; ``reproduce``: both arms x 3 seeds, every run on the
+paper-style and the test seeds, the scripted baselines on both, each episode's idle prefix played once per env, the
+two decoders), then times ``mj_step`` alone per control step on the default scene, and prints
 the two floors beside the targets (one run in 5 minutes with two side by side; ``reproduce`` in 20 minutes on the
 two cores). Only the physics is timed (``GraspPhysics.step``: the control step's ``mj_step`` calls), no Python of
 the env, no sensor read, no policy, no SB3: every real run is slower than its floor.
@@ -40,26 +41,34 @@ RUN_TARGET_S, REPRODUCE_TARGET_S, CORES = 300, 1200, 2
 
 
 def counted_steps(env: TactileGraspEnv) -> dict:
-    """Control steps a default run and ``reproduce`` simulate (full episodes of ``env.schedule.total`` steps;
-    a decoder's fitting and scoring episodes stop at the first recenter step)."""
-    config, episode = TrainConfig(), env.schedule.total
+    """Control steps a default run and ``reproduce`` simulate (full episodes of ``env.schedule.total`` steps; PPO's
+    steps are the episode's last ``total - idle_steps`` when ``TrainConfig.fold_idle_prefix``, the idle prefix
+    simulated in the reset; a decoder's fitting and scoring episodes stop at the first recenter step; the evaluation
+    plays each episode's idle prefix once for every run and scripted baseline of one env, ``results.scoring_tasks``)."""
+    config, episode, idle = TrainConfig(), env.schedule.total, env.schedule.idle_steps
     rollout = config.n_envs * config.n_steps
     training = math.ceil(config.total_steps / rollout) * rollout
+    if config.fold_idle_prefix:
+        training = training * episode // (episode - idle)        # the steps the folded resets simulate too
     # a checkpoint (and its validation) at the first whole rollout past each multiple of checkpoint_every, and at
-    # the end (the shipped runs: 53,248 .. 200,704 and 253,952)
-    validations = len({min(math.ceil(k / rollout) * rollout, training)
-                       for k in range(config.checkpoint_every, training, config.checkpoint_every)} | {training})
+    # the end (the shipped runs: 51,200, 102,400 and 120,320)
+    ppo_steps = math.ceil(config.total_steps / rollout) * rollout
+    validations = len({min(math.ceil(k / rollout) * rollout, ppo_steps)
+                       for k in range(config.checkpoint_every, ppo_steps, config.checkpoint_every)} | {ppo_steps})
     validation = validations * config.n_validation * len(config.objects) * episode
     run = training + validation
     objects = len(OBJECT_NAMES)
-    runs_eval = 2 * SEEDS * objects * (TRIALS + REPRODUCE_TEST_TRIALS) * episode
     decoders = [label for label in BASELINES if "decoder" in label]
-    scripted = (len(BASELINES) - len(decoders)) * objects * TRIALS * episode
-    scripted += len(TEST_BASELINES) * objects * REPRODUCE_TEST_TRIALS * episode
+    n_scripted = {"evaluation": len(BASELINES) - len(decoders), "test": len(TEST_BASELINES)}
+    trials = {"evaluation": TRIALS, "test": REPRODUCE_TEST_TRIALS}
+    # per split and object seed: the touch runs and the scripted baselines share a prefix; the no-touch runs another
+    shared = sum(objects * trials[split] * (2 * idle + (2 * SEEDS + n_scripted[split]) * (episode - idle))
+                 for split in trials)
     decoder = len(decoders) * ((DECODER_FIT + DECODER_TEST) * env.schedule.start("recenter")
                                + objects * TRIALS * episode)
     return {"one run (training + its validations)": run, "reproduce: 6 runs": 2 * SEEDS * run,
-            "reproduce: evaluating the runs": runs_eval, "reproduce: baselines": scripted + decoder}
+            "reproduce: the runs and the scripted baselines, on both seed sets": shared,
+            "reproduce: the decoder baselines": decoder}
 
 
 def mj_step_seconds(env: TactileGraspEnv, policy, episodes: int) -> float:

@@ -59,6 +59,7 @@ def ppo_runs(variants: dict, root: Path, steps: int, jobs: int) -> dict:
     object (``results.evaluate_run``: the model card). The shipped design's row is the shipped touch seed 0."""
     from tactile_tutorial import checkpoints
     from tactile_tutorial.results import evaluate_run
+    from tactile_tutorial.training import LEGACY_FIELDS
 
     if not (SHIPPED_RUN / runs.MODEL_CARD).exists():
         raise FileNotFoundError(f"{SHIPPED_RUN} has no model card: the shipped design's row is that run")
@@ -75,7 +76,8 @@ def ppo_runs(variants: dict, root: Path, steps: int, jobs: int) -> dict:
     for label in pending:
         cmd = [sys.executable, "-m", "tactile_tutorial", "train", "--touch", "on", "--seed", "0", "--steps",
                str(steps), "--out", str(root / slug(label)), "--no-progress",
-               "--env-kwargs", json.dumps({"hand": {"sensor": variants[label], "timestep": 0.002}})]   # as SHIPPED_RUN
+               "--env-kwargs", json.dumps({"hand": {"sensor": variants[label], "timestep": 0.002}}),   # as SHIPPED_RUN
+               "--train-kwargs", json.dumps(LEGACY_FIELDS)]       # SHIPPED_RUN trained before the fold and the mask
         while len([p for p, _ in running if p.poll() is None]) >= jobs:
             time.sleep(2)
         print("started:", " ".join(cmd[1:]), flush=True)

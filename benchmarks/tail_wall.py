@@ -263,6 +263,9 @@ VARIANTS = {
     "teacher_decay": ({}, _teacher(decay=True)),
     "teacher_xy": ({}, _teacher(decay=False, dims=2)),
     "teacher_xy_decay": ({}, _teacher(decay=True, dims=2)),
+    "action_mask": ({}, None, {"mask_ignored_actions": True}),
+    "fold_idle": ({}, None, {"fold_idle_prefix": True}),
+    "fold_idle_mask": ({}, None, {"fold_idle_prefix": True, "mask_ignored_actions": True}),
 }
 """name: (env arguments, patch of this process[, TrainConfig fields]).
 
@@ -279,7 +282,11 @@ VARIANTS = {
 - ``std_anneal``: the noise's std fixed and lowered linearly from 0.37 to 0.10 or 0.05 over the run;
 - ``teacher``: a method change, PPO plus a supervised pull of the recenter's hand actions toward the oracle's
   (``_teacher``): on all four hand actions or on x and y only (``_xy``), 20 Adam steps before each rollout, or
-  falling linearly to none by the end (``_decay``)."""
+  falling linearly to none by the end (``_decay``);
+- ``action_mask``, ``fold_idle``, ``fold_idle_mask``: ``TrainConfig.mask_ignored_actions`` (PPO's log-probabilities
+  over only the action entries the env applies), ``fold_idle_prefix`` (the idle prefix played in the training envs'
+  reset), or both, the library's defaults since; every other variant trains without them, as it did
+  (``training.LEGACY_FIELDS``). ``--steps`` sets the run's length (PPO's steps: 23 an episode when folded)."""
 
 
 def _apply(variant: str) -> tuple[dict, dict]:
@@ -401,12 +408,15 @@ def cmd_noise(args):
 
 
 def cmd_train(args):
-    from tactile_tutorial.training import TrainConfig, train
+    from tactile_tutorial.training import LEGACY_FIELDS, TrainConfig, train
     kwargs, config = _apply(args.variant)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "variant.txt").write_text(args.variant + "\n")
-    train(TrainConfig(touch=True, seed=0, env_kwargs=kwargs, **config), out, progress_bar=False)
+    config = {**LEGACY_FIELDS, **config}     # the variants were trained before the fold and the mask existed
+    if args.steps is not None:
+        config = {**config, "total_steps": args.steps}
+    train(TrainConfig(touch=True, seed=args.seed, env_kwargs=kwargs, **config), out, progress_bar=False)
 
 
 def cmd_evaluate(args):
@@ -437,6 +447,8 @@ def main():
     p = sub.add_parser("train")
     p.add_argument("variant", choices=sorted(VARIANTS))
     p.add_argument("out")
+    p.add_argument("--steps", type=int, default=None, help="training steps (default: TrainConfig's)")
+    p.add_argument("--seed", type=int, default=0, help="the run's seed (default: 0)")
     p = sub.add_parser("evaluate")
     p.add_argument("runs", nargs="+")
     args = parser.parse_args()

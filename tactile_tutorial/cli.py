@@ -1,8 +1,8 @@
 """Command line: train one arm, evaluate a checkpoint, or reproduce the whole experiment.
 
-    python -m tactile_tutorial train --touch on --seed 0 --steps 250000 --out runs/touch_seed0
+    python -m tactile_tutorial train --touch on --seed 0 --steps 120000 --out runs/touch_seed0
     python -m tactile_tutorial evaluate runs/touch_seed0 --trials 100
-    python -m tactile_tutorial reproduce --seeds 0 1 2 --steps 250000 --out assets/checkpoints
+    python -m tactile_tutorial reproduce --seeds 0 1 2 --steps 120000 --out assets/checkpoints
     python -m tactile_tutorial results --out assets/checkpoints     (re-evaluate and re-tabulate only)
     python -m tactile_tutorial sweep sweeps/noise.toml [--backend ray --address auto] [--evaluate]
 

@@ -25,7 +25,7 @@ from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.information import decoder_baseline
 from tactile_tutorial.objects import OBJECT_NAMES
 from tactile_tutorial.statistics import bootstrap_interval, compare_arms, paired_summary, wilson_interval
-from tactile_tutorial.training import TrainConfig
+from tactile_tutorial.training import TrainConfig, completed
 
 SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
 """TrainConfig fields the train command sets with its own flags, not through --train-kwargs."""
@@ -33,7 +33,7 @@ SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
 
 def train_command(config: dict, out) -> str:
     """The ``train`` command line that reproduces a run from its saved config (for its model card)."""
-    defaults = TrainConfig().to_json()
+    defaults, config = TrainConfig().to_json(), completed(config)   # a field the run predates: as it trained
     changed = {k: v for k, v in config.items() if k not in SET_BY_FLAGS and k != "physics" and v != defaults.get(k)}
     command = (f"python -m tactile_tutorial train --touch {'on' if config['touch'] else 'off'} "
                f"--seed {config['seed']} --steps {config['total_steps']} --out {out}")

@@ -2,7 +2,7 @@
 
 A sweep is a small TOML file (``sweeps/noise.toml``)::
 
-    steps = 250000                      # every run's budget
+    steps = 120000                      # every run's budget
     include = ["assets/checkpoints"]    # folders of finished runs that stand for grid points (optional)
     [grid]                              # every combination is one run
     touch = [true, false]

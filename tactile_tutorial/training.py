@@ -19,6 +19,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 from tactile_tutorial import runs, seeds
@@ -27,6 +28,7 @@ from tactile_tutorial.extras import require
 from tactile_tutorial.grasp_env import TactileGraspEnv, physics_of, recorded_physics, run_env_kwargs
 from tactile_tutorial.checks import check_number
 from tactile_tutorial.objects import PAPER_OBJECTS, object_names
+from tactile_tutorial.rollout import idle_policy
 
 
 
@@ -36,24 +38,28 @@ class TrainConfig:
     """the arm: observe the taxels (True) or not (False); everything else is shared."""
     seed: int = 0
     """seeds PPO, the policy's initial weights and every training env."""
-    total_steps: int = 250_000
-    """environment steps (rounded up to whole rollouts: 253,952): a run took 7-9.5 minutes here at the 4 ms step,
-    two side by side (the machine's speed varies); at 300k the touch arm's best checkpoint came at 150k-200k and
-    the no-touch arm gained one validation episode in 100 after 250k (docs/notes.md)."""
+    total_steps: int = 120_000
+    """PPO's steps (rounded up to whole rollouts: 120,320), 23 an episode with ``fold_idle_prefix``: about 5,230
+    episodes, as many as 188k steps of whole 36-step episodes. With the fold and the mask, touch seed 0 reached
+    98.8 % pooled on ``seeds.SWEEP`` at 128k (the recipe before them: 99.1 % at 250k steps, 97.6 % at 150k), and
+    no touch 96.5 % (96.9 %); at 120k both arms' three seeds read as the 250k runs did on seeds 0-99, and a run
+    took 4.9-5.2 minutes here, two side by side, by `reproduce` (docs/notes.md)."""
     objects: tuple[str, ...] = PAPER_OBJECTS
     """objects sampled per episode during training."""
     n_envs: int = 8
     """DummyVecEnv size: batches policy inference; SubprocVecEnv never paid on 2 cores."""
-    n_steps: int = 512
-    """rollout length per env: 8 x 512 = 4,096 steps (~114 36-step episodes) per update."""
-    batch_size: int = 512
-    """minibatch size; large batches keep SB3's per-batch overhead (~1.5 ms) small."""
+    n_steps: int = 320
+    """rollout length per env: 8 x 320 = 2,560 steps (~111 23-step episodes) per update, as many episodes as the
+    recipe before ``fold_idle_prefix`` had in its 8 x 512 steps of 36-step episodes."""
+    batch_size: int = 320
+    """minibatch size: 8 minibatches a rollout, as before the fold (its 512 held ~327 steps that act)."""
     n_epochs: int = 8
     """passes over each rollout."""
     learning_rate: float = 3e-4
     """initial Adam step size, decayed linearly to 0 (stabilises the end of training)."""
     gamma: float = 0.99
-    """discount: an episode is 36 steps, so the success bonus is worth ~0.70 of itself at the first step."""
+    """discount: PPO sees 23 steps an episode (36 without ``fold_idle_prefix``), so the success bonus is worth ~0.80
+    of itself at its first step (~0.70)."""
     gae_lambda: float = 0.95
     """GAE bias/variance trade-off (SB3 default)."""
     clip_range: float = 0.2
@@ -81,6 +87,21 @@ class TrainConfig:
     touch from 39 % to 49 % on the column (docs/notes.md)."""
     normalize_observation: bool = False
     """VecNormalize on observations too (running mean and std, saved beside each checkpoint)."""
+    fold_idle_prefix: bool = True
+    """the training envs play each episode's idle prefix (the probe and the release: ``PhaseSchedule.idle_steps``,
+    13 steps in which the env ignores every action) inside ``reset`` (``IdlePrefixInReset``), so PPO sees 23 steps
+    an episode instead of 36 and spends no policy call, buffer slot or gradient on the 13 whose action changed
+    nothing; the episodes are the same. The prefix's reward does not depend on the policy and is left out of the
+    training returns (``episodes.csv``). Validation and evaluation play whole episodes. Measured: 1.2x more
+    episodes per second (docs/notes.md). Runs recorded before the field existed trained without it
+    (``LEGACY_FIELDS``)."""
+    mask_ignored_actions: bool = True
+    """PPO's log-probability of an action counts only the entries the env applies in its phase
+    (``PhaseSchedule.acts``: the hand in the recenter, everything in the grasp, the fingers in the lift;
+    ``AppliedActionsPolicy``). The entries it ignores only add noise to the policy gradient (an advantage times
+    the score of an action entry that changed nothing). The actions the policy takes are the same (its mean, when
+    evaluated). Touch seed 0 on ``seeds.SWEEP``, unmasked against masked: 97.6 against 98.2 % at 150k steps;
+    masked at 200k 98.9 %, the shipped unmasked 250k run 99.1 % (docs/notes.md)."""
 
     def __post_init__(self):
         for name in ("total_steps", "n_envs", "n_steps", "batch_size", "n_epochs", "checkpoint_every"):
@@ -100,7 +121,7 @@ class TrainConfig:
         check_number("TrainConfig.clip_range", self.clip_range, low=0, low_open=True)
         check_number("TrainConfig.ent_coef", self.ent_coef, low=0)
         check_number("TrainConfig.log_std_init", self.log_std_init)
-        for name in ("touch", "normalize_reward", "normalize_observation"):
+        for name in ("touch", "normalize_reward", "normalize_observation", "fold_idle_prefix", "mask_ignored_actions"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ValueError(f"TrainConfig.{name}={getattr(self, name)!r} is invalid: allowed: True or False")
         widths = self.net_arch
@@ -133,8 +154,21 @@ class TrainConfig:
     @classmethod
     def from_json(cls, record: dict) -> "TrainConfig":
         """The config a run recorded (``to_json``); its ``"physics"`` is derived, not a field, and is dropped:
-        build the run's env with ``run_env_kwargs(record)``, which keeps it."""
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in record.items() if k != "physics"})
+        build the run's env with ``run_env_kwargs(record)``, which keeps it. A field the record lacks (it was
+        written before the field existed) takes its ``LEGACY_FIELDS`` value, not today's default."""
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in completed(record).items()
+                      if k != "physics"})
+
+
+LEGACY_FIELDS = {"fold_idle_prefix": False, "mask_ignored_actions": False}
+"""fields added after runs were recorded without them, with the value those runs trained with (a run's record
+lacks a field it predates): read a record through ``completed``."""
+
+
+def completed(record: dict) -> dict:
+    """A recorded config (``TrainConfig.to_json``) with every field it predates filled in as it trained
+    (``LEGACY_FIELDS``)."""
+    return {**LEGACY_FIELDS, **record}
 
 
 def same_run_config(a: dict, b: dict, ignore=()) -> bool:
@@ -142,7 +176,7 @@ def same_run_config(a: dict, b: dict, ignore=()) -> bool:
     ``ignore``), their env arguments compared with the physics step each trained at written in
     (``run_env_kwargs``): a record without ``"physics"`` is 2 ms x 20 (``LEGACY_PHYSICS``)."""
     def plain(config: dict) -> dict:
-        return {**{k: v for k, v in config.items() if k not in ignore and k != "physics"},
+        return {**{k: v for k, v in completed(config).items() if k not in ignore and k != "physics"},
                 "env_kwargs": run_env_kwargs(config)}
 
     return plain(a) == plain(b)
@@ -165,11 +199,83 @@ def make_env(config: TrainConfig, index: int = 0):
         # training envs only (see the field); the noise model validates the product
         kwargs["noise_scale"] = config.train_noise_scale * kwargs.get("noise_scale", 1.0)
         base = TactileGraspEnv(object=list(config.objects), touch=config.touch, **kwargs)
-        env = Monitor(base, info_keywords=("is_success",))
+        env = Monitor(IdlePrefixInReset(base) if config.fold_idle_prefix else base, info_keywords=("is_success",))
         env.reset(seed=seeds.TRAINING + 1000 * config.seed + index)
         return env
 
     return _init
+
+
+class IdlePrefixInReset(gym.Wrapper):
+    """A training env whose ``reset`` also plays the episode's idle prefix (``PhaseSchedule.idle_steps``: the
+    probe and the release, where the env ignores every action) with ``rollout.idle_policy``, and returns the
+    observation at the first step the policy acts in (``TrainConfig.fold_idle_prefix``). A physics error in the
+    prefix (the episode ends there whatever a policy would do) starts the next episode instead."""
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        task = self.env.unwrapped
+        for _ in range(task.schedule.idle_steps):
+            obs, _, terminated, truncated, info = self.env.step(idle_policy(obs, task))
+            if terminated or truncated:
+                return self.reset()
+        return obs, info
+
+
+def applied_actions_policy():
+    """``AppliedActionsPolicy``: SB3's ``ActorCriticPolicy`` whose log-probability of an action sums only the
+    entries the env applies in the phase the observation shows (``TrainConfig.mask_ignored_actions``). Built on
+    first use (SB3 is an optional extra). Its ``policy_kwargs``: ``phase`` (the observation's one-hot phase
+    entries, ``(start, stop)``) and ``applied`` (per phase of ``schedule.PHASES``, 1 for each action entry the env
+    applies, else 0). The phase is the largest of those entries, so it is read right from a normalised observation
+    too (the hot entry is the only positive one). It adds no parameter: its weights load into a plain
+    ``ActorCriticPolicy``, which is what evaluation rebuilds."""
+    global _APPLIED_ACTIONS_POLICY
+    if _APPLIED_ACTIONS_POLICY is None:
+        torch = require("torch", purpose="training PPO")
+        policies = require("stable_baselines3", purpose="training PPO").common.policies
+
+        class AppliedActionsPolicy(policies.ActorCriticPolicy):
+            def __init__(self, *args, phase, applied, **kwargs):
+                super().__init__(*args, **kwargs)
+                self.phase, self.applied = tuple(phase), torch.tensor(applied, dtype=torch.float32)
+
+            def _mask(self, obs):
+                return self.applied[obs[:, self.phase[0]:self.phase[1]].argmax(dim=1)]
+
+            def _log_prob(self, distribution, actions, obs):
+                return (distribution.distribution.log_prob(actions) * self._mask(obs)).sum(dim=1)
+
+            def forward(self, obs, deterministic=False):
+                features = self.extract_features(obs)
+                latent_pi, latent_vf = self.mlp_extractor(features)
+                distribution = self._get_action_dist_from_latent(latent_pi)
+                actions = distribution.get_actions(deterministic=deterministic)
+                log_prob = self._log_prob(distribution, actions, obs)
+                return actions.reshape((-1, *self.action_space.shape)), self.value_net(latent_vf), log_prob
+
+            def evaluate_actions(self, obs, actions):
+                features = self.extract_features(obs)
+                latent_pi, latent_vf = self.mlp_extractor(features)
+                distribution = self._get_action_dist_from_latent(latent_pi)
+                return self.value_net(latent_vf), self._log_prob(distribution, actions, obs), distribution.entropy()
+
+        _APPLIED_ACTIONS_POLICY = AppliedActionsPolicy
+    return _APPLIED_ACTIONS_POLICY
+
+
+_APPLIED_ACTIONS_POLICY = None
+
+
+def applied_actions(env: TactileGraspEnv) -> dict:
+    """``AppliedActionsPolicy``'s ``phase`` and ``applied`` for ``env``'s observation and schedule."""
+    from tactile_tutorial.schedule import PHASES
+
+    where = env.observation_spec.positions["phase"]
+    n = env.action_space.shape[0]
+    return {"phase": (where.start, where.start + len(PHASES)),
+            "applied": [[float(env.schedule.acts("hand" if i < 4 else "fingers", p)) for i in range(n)]
+                        for p in PHASES]}
 
 
 def versions() -> dict:
@@ -297,11 +403,14 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     if normalized:
         venv = VecNormalize(venv, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
                             gamma=config.gamma)
+    policy_kwargs = dict(net_arch=list(config.net_arch), log_std_init=config.log_std_init)
+    if config.mask_ignored_actions:
+        policy_kwargs.update(applied_actions((venv.venv if normalized else venv).envs[0].unwrapped))
     model = PPO(
-        "MlpPolicy", venv, n_steps=config.n_steps, batch_size=config.batch_size, n_epochs=config.n_epochs,
+        applied_actions_policy() if config.mask_ignored_actions else "MlpPolicy", venv, n_steps=config.n_steps, batch_size=config.batch_size, n_epochs=config.n_epochs,
         learning_rate=LinearSchedule(config.learning_rate), gamma=config.gamma, gae_lambda=config.gae_lambda,
         clip_range=config.clip_range, ent_coef=config.ent_coef, seed=config.seed, device="cpu",
-        policy_kwargs=dict(net_arch=list(config.net_arch), log_std_init=config.log_std_init), verbose=verbose,
+        policy_kwargs=policy_kwargs, verbose=verbose,
         stats_window_size=STATS_WINDOW,
     )
     vecnorm = venv if normalized else None

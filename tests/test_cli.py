@@ -115,7 +115,7 @@ def test_each_flag_is_helped_by_its_fields_docstring():
     docs = field_docstrings(TrainConfig)
     assert set(docs) == {f.name for f in dataclasses.fields(TrainConfig)}, "every field has a docstring"
     assert docs["n_envs"] == "DummyVecEnv size: batches policy inference; SubprocVecEnv never paid on 2 cores."
-    assert docs["total_steps"].startswith("environment steps (rounded up to whole rollouts: 253,952)")
+    assert docs["total_steps"].startswith("PPO's steps (rounded up to whole rollouts: 120,320)")
     assert docs["total_steps"].endswith("(docs/notes.md).") and "\n" not in docs["total_steps"]
     options = train_parser()._option_string_actions
     for name, option in {**FIELD_FLAGS, "seed": "--seed", "total_steps": "--steps",
@@ -155,9 +155,9 @@ def test_the_module_docstring_keeps_the_example_commands(capsys):
     with pytest.raises(SystemExit):
         main(["--help"])
     out = capsys.readouterr().out
-    for command in ("train --touch on --seed 0 --steps 250000 --out runs/touch_seed0",
+    for command in ("train --touch on --seed 0 --steps 120000 --out runs/touch_seed0",
                     "evaluate runs/touch_seed0 --trials 100",
-                    "reproduce --seeds 0 1 2 --steps 250000 --out assets/checkpoints",
+                    "reproduce --seeds 0 1 2 --steps 120000 --out assets/checkpoints",
                     "results --out assets/checkpoints"):
         assert f"python -m tactile_tutorial {command}" in out
 
