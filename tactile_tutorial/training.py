@@ -92,8 +92,10 @@ class TrainConfig:
     13 steps in which the env ignores every action) inside ``reset`` (``IdlePrefixInReset``), so PPO sees 23 steps
     an episode instead of 36 and spends no policy call, buffer slot or gradient on the 13 whose action changed
     nothing; the episodes are the same. The prefix's reward does not depend on the policy and is left out of the
-    training returns (``episodes.csv``). Validation and evaluation play whole episodes. Measured: 1.2x more
-    episodes per second (docs/notes.md). Runs recorded before the field existed trained without it
+    training returns (``episodes.csv``). Validation and evaluation play whole episodes. Measured, it is neutral:
+    the same episodes per second (``benchmarks/recipe_speed.py``: the prefix's physics still runs, and what it
+    saves is a few per cent) and the same success at the same episodes as the mask alone (docs/notes.md); the
+    shipped runs were trained with it. Runs recorded before the field existed trained without it
     (``LEGACY_FIELDS``)."""
     mask_ignored_actions: bool = True
     """PPO's log-probability of an action counts only the entries the env applies in its phase
