@@ -20,7 +20,7 @@ import numpy as np
 
 from tactile_tutorial import checkpoints, grasp_env, runs, seeds
 from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-from tactile_tutorial.evaluation import PAPER_TABLE, evaluate, evaluate_many, load_policy, success_rates, success_table
+from tactile_tutorial.evaluation import PAPER_TABLE, evaluate_many, load_policy, success_rates, success_table
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.information import decoder_baseline
 from tactile_tutorial.objects import OBJECT_NAMES
@@ -45,13 +45,6 @@ def train_command(config: dict, out) -> str:
     if changed:
         command += f" --train-kwargs {shlex.quote(json.dumps(changed))}"
     return command
-
-
-def evaluate_split(policy, env: TactileGraspEnv, objects, trials: int, first_seed: int) -> dict:
-    """A policy on seeds ``first_seed .. first_seed + trials - 1`` per object: the record a model card keeps."""
-    started = time.time()
-    outcomes = evaluate(policy, env, objects, n_trials=trials, seed=first_seed)
-    return split_record(outcomes, trials, first_seed, time.time() - started)
 
 
 def split_record(outcomes: dict[str, list[bool]], trials: int, first_seed: int, wall_time: float) -> dict:
@@ -115,6 +108,7 @@ def scoring_tasks(run_dirs: list[Path], trials: int, objects=OBJECT_NAMES, test_
     splits = {"evaluation": (trials, seeds.EVALUATION)}
     if test_trials or scripted.get("test"):
         splits["test"] = (test_trials or trials, seeds.TEST)
+    run_splits = ("evaluation", "test") if test_trials else ("evaluation",)
     cards = [training_card(run) for run in run_dirs]
     groups: dict[str, dict] = {}
 
@@ -125,7 +119,7 @@ def scoring_tasks(run_dirs: list[Path], trials: int, objects=OBJECT_NAMES, test_
 
     for run, card in zip(run_dirs, cards):
         g = group(card["config"]["touch"], grasp_env.run_env_kwargs(card["config"]))
-        for split in ("evaluation", "test") if test_trials else ("evaluation",):
+        for split in run_splits:
             g[split][str(run)] = (str(run / card["checkpoint"]), card["sha256"])
     step = {} if physics is None else grasp_env.run_env_kwargs({"physics": physics})
     for split, labels in scripted.items():
@@ -145,7 +139,7 @@ def scoring_tasks(run_dirs: list[Path], trials: int, objects=OBJECT_NAMES, test_
         for run, card in zip(run_dirs, cards):
             path = run / runs.MODEL_CARD
             previous = json.loads(path.read_text()) if path.exists() else {}
-            for split in ("evaluation", "test") if test_trials else ("evaluation",):
+            for split in run_splits:
                 n, first = splits[split]
                 wins = outcomes[(split, str(run))]
                 card[split] = split_record({o: wins[o] for o in objects}, n, first, spent[(split, str(run))])

@@ -28,7 +28,7 @@ from tactile_tutorial.extras import require
 from tactile_tutorial.grasp_env import TactileGraspEnv, physics_of, recorded_physics, run_env_kwargs
 from tactile_tutorial.checks import check_number
 from tactile_tutorial.objects import PAPER_OBJECTS, object_names
-from tactile_tutorial.rollout import idle_policy
+from tactile_tutorial.rollout import idle_policy, rollout
 
 
 
@@ -214,14 +214,11 @@ class IdlePrefixInReset(gym.Wrapper):
     observation at the first step the policy acts in (``TrainConfig.fold_idle_prefix``). A physics error in the
     prefix (the episode ends there whatever a policy would do) starts the next episode instead."""
 
-    def reset(self, **kwargs):
-        obs, info = self.env.reset(**kwargs)
-        task = self.env.unwrapped
-        for _ in range(task.schedule.idle_steps):
-            obs, _, terminated, truncated, info = self.env.step(idle_policy(obs, task))
-            if terminated or truncated:
-                return self.reset()
-        return obs, info
+    def reset(self, *, seed=None, options=None):
+        prefix = rollout(self.env, idle_policy, seed, options, stop_at=self.env.unwrapped.schedule.idle_steps)
+        if prefix["terminated"] or prefix["truncated"]:
+            return self.reset()
+        return prefix["observation"], prefix["info"]
 
 
 def applied_actions_policy():
@@ -274,10 +271,8 @@ def applied_actions(env: TactileGraspEnv) -> dict:
     from tactile_tutorial.schedule import PHASES
 
     where = env.observation_spec.positions["phase"]
-    n = env.action_space.shape[0]
-    return {"phase": (where.start, where.start + len(PHASES)),
-            "applied": [[float(env.schedule.acts("hand" if i < 4 else "fingers", p)) for i in range(n)]
-                        for p in PHASES]}
+    ones = np.ones((len(PHASES), env.action_space.shape[0]))
+    return {"phase": (where.start, where.start + len(PHASES)), "applied": env.schedule.applied(PHASES, ones).tolist()}
 
 
 def versions() -> dict:
@@ -409,7 +404,8 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     if config.mask_ignored_actions:
         policy_kwargs.update(applied_actions((venv.venv if normalized else venv).envs[0].unwrapped))
     model = PPO(
-        applied_actions_policy() if config.mask_ignored_actions else "MlpPolicy", venv, n_steps=config.n_steps, batch_size=config.batch_size, n_epochs=config.n_epochs,
+        applied_actions_policy() if config.mask_ignored_actions else "MlpPolicy", venv, n_steps=config.n_steps,
+        batch_size=config.batch_size, n_epochs=config.n_epochs,
         learning_rate=LinearSchedule(config.learning_rate), gamma=config.gamma, gae_lambda=config.gae_lambda,
         clip_range=config.clip_range, ent_coef=config.ent_coef, seed=config.seed, device="cpu",
         policy_kwargs=policy_kwargs, verbose=verbose,

@@ -32,7 +32,7 @@ def test_the_folded_reset_is_the_whole_episode_at_its_first_acting_step():
     assert steps == 23
 
 
-def _policy(env, normalized=False):
+def _policy(env):
     space = env.observation_space
     return applied_actions_policy()(space, env.action_space, lambda _: 1e-3, net_arch=[16, 16], log_std_init=-1.0,
                                     **applied_actions(env))
