@@ -3,6 +3,7 @@ the wrong kind) naming the parameter, the value and what is allowed, before anyt
 or SB3. ``docs/bad_inputs.md`` lists every bad input the tests try and the message each gives."""
 from __future__ import annotations
 
+import math
 import numbers
 import types
 
@@ -21,8 +22,12 @@ def check_number(name: str, value, low: float | None = None, high: float | None 
 
     ``low`` is inclusive unless ``low_open``; ``high`` is inclusive. Booleans are not numbers here.
     """
-    ok = isinstance(value, numbers.Integral if integer else numbers.Real) and not isinstance(value, (bool, np.bool_))
-    ok = ok and bool(np.isfinite(value))
+    cls = type(value)
+    if cls is int or (cls is float and not integer):   # the common case, without the ABCs and numpy (per step)
+        ok = cls is int or math.isfinite(value)
+    else:
+        ok = (isinstance(value, numbers.Integral if integer else numbers.Real)
+              and not isinstance(value, (bool, np.bool_)) and bool(np.isfinite(value)))
     if ok and low is not None:
         ok = value > low if low_open else value >= low
     if ok and high is not None:

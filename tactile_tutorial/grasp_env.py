@@ -395,7 +395,7 @@ class TactileGraspEnv(gym.Env):
                              f"(4 hand + 2 per finger), each in [-1, 1]")
         if not np.isfinite(action).all():
             raise ValueError(f"action={action.tolist()} is invalid: allowed: finite numbers in [-1, 1]")
-        return np.clip(action, -1.0, 1.0) * self._action_scale
+        return np.minimum(np.maximum(action, -1.0), 1.0) * self._action_scale   # np.clip's values, cheaper
 
     def _info(self, forces, terms=None, raw=None, physics_error=False, is_success=False) -> dict:
         return {"object": self.object_name, "phase": self.phase, "reward_terms": terms or {},

@@ -46,9 +46,11 @@ class GraspPhysics:
         self._skin_geoms = np.concatenate([r.skin_geoms for r in self.readers])
         types = m.geom_type[self._skin_geoms]
         self._skin_boxes = types == mujoco.mjtGeom.mjGEOM_BOX
+        self._any_skin_box = bool(self._skin_boxes.any())
         self._skin_reach = np.where(types == mujoco.mjtGeom.mjGEOM_SPHERE, m.geom_size[self._skin_geoms, 0],
                                     hand.sensor.skin_radius)
         self._full_gain = m.actuator_gainprm[self._act_finger, 0].copy()
+        self._gain_fraction = None   # the fraction set last (the env sets it every step; it changes twice an episode)
         self.hand_origin = m.body("hand").pos.copy()
         mujoco.mj_forward(m, self.data)
         # height of the pads' centre below the hand origin with the fingers at rest
@@ -68,7 +70,7 @@ class GraspPhysics:
 
     def pad_forces(self) -> np.ndarray:
         """``(fingers, rows, cols)`` images of the fingertip sensors (N)."""
-        return np.stack([r.read(self.data) for r in self.readers])
+        return np.array([r.read(self.data) for r in self.readers])   # np.stack's result (one shape), cheaper
 
     def object_position(self) -> np.ndarray:
         return self.data.xpos[self._obj_body].copy()
@@ -92,7 +94,7 @@ class GraspPhysics:
         box's (a rigid plate's) centre less its half-extent along the vertical, any other geom's (a mesh taxel's)
         centre less the design's ``skin_radius``."""
         z, reach = self.data.geom_xpos[self._skin_geoms, 2], self._skin_reach
-        if self._skin_boxes.any():
+        if self._any_skin_box:
             boxes = self._skin_geoms[self._skin_boxes]
             vertical = np.abs(self.data.geom_xmat[boxes].reshape(-1, 3, 3)[:, 2, :])   # each box axis's z part
             reach = reach.copy()
@@ -128,6 +130,9 @@ class GraspPhysics:
 
     def set_finger_gain(self, fraction: float) -> None:
         """Finger actuators at ``fraction`` of their full position gain (the probe closes gently)."""
+        if fraction == self._gain_fraction:
+            return
+        self._gain_fraction = fraction
         gain = self._full_gain * fraction
         self.model.actuator_gainprm[self._act_finger, 0] = gain
         self.model.actuator_biasprm[self._act_finger, 1] = -gain

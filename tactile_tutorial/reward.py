@@ -14,6 +14,7 @@ PPO's discount, ``TrainConfig.gamma``).
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Callable
@@ -67,6 +68,11 @@ class Term:
                             "float")
 
 
+def _length(vector: np.ndarray) -> float:
+    """``np.linalg.norm`` of a vector, bit for bit (numpy's is sqrt(v . v) too), without its per-call overhead."""
+    return math.sqrt(vector.dot(vector))
+
+
 def _object_target(s: StepState) -> np.ndarray:
     target = s.object_start.copy()  # where the object should be: at rest, then carried up with the hand
     if s.phase == "lift":
@@ -79,11 +85,11 @@ DEFINITIONS: dict[str, Term] = {t.name: t for t in (
     Term("contact", "fingertips in contact (the paper's T)", 1.0,
          lambda s: fingertips_in_contact(s.forces, s.config.contact_threshold)),
     Term("hand_displacement", "m, |hand position - planned position| (the plan includes the lift)", -20.0,
-         lambda s: float(np.linalg.norm(s.physics.wrist_pose()[:3] - s.plan[:3]))),
+         lambda s: _length(s.physics.wrist_pose()[:3] - s.plan[:3])),
     Term("finger_deviation", "rad, |finger joints - default motion's targets|_1", -1.0,
          lambda s: float(np.abs(s.physics.finger_angles() - s.finger_target).sum())),
     Term("object_position", "m, |object position - where it should be| (at rest, carried up in the lift)", -20.0,
-         lambda s: float(np.linalg.norm(s.physics.object_position() - _object_target(s)))),
+         lambda s: _length(s.physics.object_position() - _object_target(s))),
     Term("object_orientation", "rad, angle from its start orientation", -1.0,
          lambda s: object_angle(s.physics.object_quat(), s.object_start_quat)),
     # departures: the paper's terms alone never pay for lifting, and a success that pays more than touching
@@ -217,7 +223,7 @@ def _mapping(name, value) -> dict:
 def fingertips_in_contact(forces: np.ndarray, threshold: float) -> int:
     """The paper's T: how many pads' total normal force exceeds ``threshold`` (N); ``forces`` (pads, ...)."""
     forces = np.asarray(forces)
-    return int((forces.sum(axis=tuple(range(1, forces.ndim))) > threshold).sum())
+    return int((forces.reshape(len(forces), -1).sum(axis=1) > threshold).sum())
 
 
 def object_angle(quat: np.ndarray, start_quat: np.ndarray) -> float:

@@ -419,7 +419,9 @@ class TactileFeatures:
 
     def taxels(self, forces: np.ndarray) -> np.ndarray:
         """The readings of every pad, flattened: ``(n_pads, rows, cols)`` forces in, ``n_pads * size`` out."""
-        return self.reading(downsample(forces, self.stride).reshape(-1))
+        forces = np.asarray(forces)
+        kept = forces if self.stride == 1 else downsample(forces, self.stride)   # stride 1 keeps every taxel
+        return self.reading(kept.reshape(-1))
 
     def contact(self, forces: np.ndarray) -> np.ndarray:
         """Per pad, where it is pressed and how hard: force centroid (x, y in pitches; 0 when untouched) and

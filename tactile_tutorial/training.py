@@ -208,6 +208,16 @@ def make_env(config: TrainConfig, index: int = 0):
     return _init
 
 
+class ShallowInfos(list):
+    """A ``DummyVecEnv``'s info buffer whose deep copy is a shallow one. SB3 deep-copies the buffer after every
+    vector step, to protect infos the env might reuse; ``TactileGraspEnv.step`` builds new dicts and arrays every
+    step, so there is nothing to protect, and the copy cost about 2 % of a run (docs/notes.md). The infos, and so
+    the run, are the same."""
+
+    def __deepcopy__(self, memo):
+        return list(self)
+
+
 class IdlePrefixInReset(gym.Wrapper):
     """A training env whose ``reset`` also plays the episode's idle prefix (``PhaseSchedule.idle_steps``: the
     probe and the release, where the env ignores every action) with ``rollout.idle_policy``, and returns the
@@ -396,6 +406,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         raise ValueError(f"{out} holds a run with another config ({', '.join(f'{k}: saved {a!r}, asked {b!r}' for k, (a, b) in differ.items())}); "
                          "use a new folder, the same config (only total_steps may change), or overwrite=True (--overwrite)")
     venv = DummyVecEnv([make_env(config, i) for i in range(config.n_envs)])
+    venv.buf_infos = ShallowInfos(venv.buf_infos)
     normalized = config.normalize_reward or config.normalize_observation  # a VecNormalize wraps the envs
     if normalized:
         venv = VecNormalize(venv, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
