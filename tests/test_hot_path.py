@@ -78,3 +78,15 @@ def test_each_step_returns_new_infos_so_a_shallow_copy_is_safe():
     assert type(copied) is list and copied == infos and all(c is i for c, i in zip(copied, infos))
     copied[0] = {}
     assert buffer[0] is infos[0]                       # the copy is a new list
+
+
+def test_the_stride_1_read_is_downsample_s_and_refuses_what_is_not_pad_images():
+    from tactile_tutorial.sensors import TactileFeatures
+    from tactile_tutorial.tactile import downsample, transform
+
+    forces = np.random.default_rng(2).random((3, 5, 3)) * 2
+    features = TactileFeatures()
+    np.testing.assert_array_equal(features.taxels(forces), transform(downsample(forces, 1).reshape(-1), "log"))
+    for bad in (forces[0], forces.reshape(-1), np.array([["a"]]), forces[None]):
+        with pytest.raises(ValueError, match=r"taxels: forces of shape .* are invalid: allowed: an \(n_pads, rows, cols\)"):
+            features.taxels(bad)
