@@ -87,6 +87,8 @@ def test_the_stride_1_read_is_downsample_s_and_refuses_what_is_not_pad_images():
     forces = np.random.default_rng(2).random((3, 5, 3)) * 2
     features = TactileFeatures()
     np.testing.assert_array_equal(features.taxels(forces), transform(downsample(forces, 1).reshape(-1), "log"))
-    for bad in (forces[0], forces.reshape(-1), np.array([["a"]]), forces[None]):
-        with pytest.raises(ValueError, match=r"taxels: forces of shape .* are invalid: allowed: an \(n_pads, rows, cols\)"):
+    np.testing.assert_array_equal(features.taxels(forces[None]), features.taxels(forces))   # a batch, flattened
+    np.testing.assert_array_equal(features.taxels(forces[0]), transform(forces[0].reshape(-1), "log"))   # one pad
+    for bad in (forces.reshape(-1), np.array([["a"]]), 3.0):
+        with pytest.raises(ValueError, match=r"taxels: forces of shape .* are invalid: allowed: an array of forces"):
             features.taxels(bad)
