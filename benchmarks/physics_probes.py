@@ -40,17 +40,27 @@ CCD = [("default: 35 iterations, tolerance 1e-6", 35, 1e-6), ("tolerance 1e-5", 
 
 
 class PhysicsClock:
-    """CPU seconds spent in ``GraspPhysics.step`` while installed."""
+    """CPU seconds spent in ``GraspPhysics.step`` (the control step's ``mj_step`` calls) inside a ``with`` block:
+    ``seconds`` in all, ``calls`` control steps (``benchmarks/reproduce_floor.py`` times with it too)."""
 
     def __init__(self):
-        self.seconds, step, clock = 0.0, GraspPhysics.step, self
+        self.seconds, self.calls = 0.0, 0
+
+    def __enter__(self):
+        self._step, clock = GraspPhysics.step, self
+        step = self._step
 
         def timed(physics, n):
             start = time.process_time()
             step(physics, n)
             clock.seconds += time.process_time() - start
+            clock.calls += 1
 
         GraspPhysics.step = timed
+        return self
+
+    def __exit__(self, *exc):
+        GraspPhysics.step = self._step
 
 
 def episodes(env, policy, obj: str, count: int, per_step=None) -> int:
@@ -203,13 +213,13 @@ def main() -> None:
                      "objects, ccd, cache, batch; episodes >= 1")
     env = TactileGraspEnv(object="all")
     policy = load_policy(SHIPPED, env)
-    clock = PhysicsClock()
-    if "objects" in sections:
-        objects(env, policy, clock, args.episodes)
-    if "ccd" in sections:
-        ccd(env, policy, clock, args.episodes)
-    if "cache" in sections:
-        cache(clock)
+    with PhysicsClock() as clock:
+        if "objects" in sections:
+            objects(env, policy, clock, args.episodes)
+        if "ccd" in sections:
+            ccd(env, policy, clock, args.episodes)
+        if "cache" in sections:
+            cache(clock)
     if "batch" in sections:
         batch(env, policy)
 

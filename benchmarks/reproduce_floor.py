@@ -16,10 +16,7 @@ of real grasps; ``repeats`` rounds, the best kept (a busy neighbour only slows a
 """
 import argparse
 import math
-import time
 from pathlib import Path
-
-import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
 from tactile_tutorial import seeds
@@ -27,10 +24,11 @@ from tactile_tutorial.cli import REPRODUCE_TEST_TRIALS
 from tactile_tutorial.evaluation import load_policy
 from tactile_tutorial.grasp_env import TactileGraspEnv
 from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.physics import GraspPhysics
 from tactile_tutorial.results import BASELINES, TEST_BASELINES
 from tactile_tutorial.rollout import rollout
 from tactile_tutorial.training import TrainConfig
+
+from physics_probes import PhysicsClock  # (this folder: the benchmarks' shared physics timer)
 
 SHIPPED = Path(__file__).resolve().parent.parent / "assets" / "checkpoints" / "touch_seed0"
 SEEDS, TRIALS, DECODER_FIT = 3, 100, 600
@@ -74,21 +72,11 @@ def counted_steps(env: TactileGraspEnv) -> dict:
 def mj_step_seconds(env: TactileGraspEnv, policy, episodes: int) -> float:
     """CPU seconds of the physics of one control step (``GraspPhysics.step``: ``frame_skip`` calls of ``mj_step``,
     the sensors in the last only), timed inside ``episodes`` seeded episodes of ``policy`` per object."""
-    step, spent = GraspPhysics.step, []
-
-    def timed(physics, n):
-        start = time.process_time()
-        step(physics, n)
-        spent.append(time.process_time() - start)
-
-    GraspPhysics.step = timed
-    try:
+    with PhysicsClock() as clock:
         for k, name in enumerate(OBJECT_NAMES):
             for i in range(episodes):
                 rollout(env, policy, seeds.EXPERIMENTS + 900_000 + 1000 * k + i, {"object": name})
-    finally:
-        GraspPhysics.step = step
-    return float(np.mean(spent))
+    return clock.seconds / clock.calls
 
 
 def main():

@@ -46,7 +46,6 @@ class GraspPhysics:
         self._skin_geoms = np.concatenate([r.skin_geoms for r in self.readers])
         types = m.geom_type[self._skin_geoms]
         self._skin_boxes = types == mujoco.mjtGeom.mjGEOM_BOX
-        self._any_skin_box = bool(self._skin_boxes.any())
         self._skin_reach = np.where(types == mujoco.mjtGeom.mjGEOM_SPHERE, m.geom_size[self._skin_geoms, 0],
                                     hand.sensor.skin_radius)
         self._full_gain = m.actuator_gainprm[self._act_finger, 0].copy()
@@ -94,7 +93,7 @@ class GraspPhysics:
         box's (a rigid plate's) centre less its half-extent along the vertical, any other geom's (a mesh taxel's)
         centre less the design's ``skin_radius``."""
         z, reach = self.data.geom_xpos[self._skin_geoms, 2], self._skin_reach
-        if self._any_skin_box:
+        if self._skin_boxes.any():
             boxes = self._skin_geoms[self._skin_boxes]
             vertical = np.abs(self.data.geom_xmat[boxes].reshape(-1, 3, 3)[:, 2, :])   # each box axis's z part
             reach = reach.copy()

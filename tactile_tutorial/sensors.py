@@ -419,12 +419,7 @@ class TactileFeatures:
 
     def taxels(self, forces: np.ndarray) -> np.ndarray:
         """The readings of every pad, flattened: ``(n_pads, rows, cols)`` forces in, ``n_pads * size`` out."""
-        forces = np.asarray(forces)
-        if forces.ndim < 2 or forces.dtype.kind not in "biuf":     # downsample's check, which stride 1 skips
-            raise ValueError(f"taxels: forces of shape {forces.shape} and dtype {forces.dtype} are invalid: allowed: "
-                             "an array of forces (N) of at least 2 dimensions (..., rows, cols)")
-        kept = forces if self.stride == 1 else downsample(forces, self.stride)   # stride 1 keeps every taxel
-        return self.reading(kept.reshape(-1))
+        return self.reading(downsample(forces, self.stride).reshape(-1))
 
     def contact(self, forces: np.ndarray) -> np.ndarray:
         """Per pad, where it is pressed and how hard: force centroid (x, y in pitches; 0 when untouched) and

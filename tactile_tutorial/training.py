@@ -405,15 +405,15 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
                   if k != "total_steps" and before.get(k) != asked.get(k)}
         raise ValueError(f"{out} holds a run with another config ({', '.join(f'{k}: saved {a!r}, asked {b!r}' for k, (a, b) in differ.items())}); "
                          "use a new folder, the same config (only total_steps may change), or overwrite=True (--overwrite)")
-    venv = DummyVecEnv([make_env(config, i) for i in range(config.n_envs)])
-    venv.buf_infos = ShallowInfos(venv.buf_infos)
+    envs = DummyVecEnv([make_env(config, i) for i in range(config.n_envs)])
+    envs.buf_infos = ShallowInfos(envs.buf_infos)
+    base_envs = list(envs.envs)   # the Monitors, whose envs a checkpoint snapshots
     normalized = config.normalize_reward or config.normalize_observation  # a VecNormalize wraps the envs
-    if normalized:
-        venv = VecNormalize(venv, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
-                            gamma=config.gamma)
+    venv = (VecNormalize(envs, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
+                         gamma=config.gamma) if normalized else envs)
     policy_kwargs = dict(net_arch=list(config.net_arch), log_std_init=config.log_std_init)
     if config.mask_ignored_actions:
-        policy_kwargs.update(applied_actions((venv.venv if normalized else venv).envs[0].unwrapped))
+        policy_kwargs.update(applied_actions(base_envs[0].unwrapped))
     model = PPO(
         applied_actions_policy() if config.mask_ignored_actions else "MlpPolicy", venv, n_steps=config.n_steps,
         batch_size=config.batch_size, n_epochs=config.n_epochs,
@@ -423,7 +423,6 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         stats_window_size=STATS_WINDOW,
     )
     vecnorm = venv if normalized else None
-    base_envs = [monitor for monitor in venv.venv.envs] if normalized else list(venv.envs)
     state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0, "versions": versions(), "checkpoint": None,
              "best": None, "logs": {}}
     sums = [dict() for _ in range(config.n_envs)]

@@ -396,7 +396,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("downsample(image of strings, 1)", lambda: tt.downsample(np.array([["a", "b"], ["c", "d"]]), 1), ValueError, q("downsample: image of shape (2, 2) and dtype <U1 is invalid")),
     ("downsample(image, stride=0)", lambda: tt.downsample(np.ones((5, 5)), 0), ValueError, q("stride=0 is invalid: allowed: an integer >= 1")),
     ("downsample(5x5 image, stride=3)", lambda: tt.downsample(np.ones((5, 5)), 3), ValueError, q("stride=3 does not divide the pad 5x5") + ".*\\[1, 2, 4\\]"),
-    ("TactileFeatures().taxels(a 1-D array)", lambda: sensors.TactileFeatures().taxels(np.ones(15)), ValueError, q("taxels: forces of shape (15,) and dtype float64 are invalid: allowed: an array of forces (N) of at least 2 dimensions")),
+    ("TactileFeatures().taxels(a 1-D array)", lambda: sensors.TactileFeatures().taxels(np.ones(15)), ValueError, q("downsample: image of shape (15,) and dtype float64 is invalid: allowed: an array of numbers of at least 2 dimensions")),
     ("downsample(image, stride=True)", lambda: tt.downsample(np.ones((5, 5)), True), ValueError, q("stride=True is invalid")),
     ("transform(image, 'sqrt')", lambda: tt.transform(np.ones((3, 3)), "sqrt"), ValueError, q("transform: kind='sqrt' is invalid: allowed: one of ['raw', 'binary', 'log']")),
     ("transform(image, 'log', scale=nan)", lambda: tt.transform(np.ones((3, 3)), "log", scale=NAN), ValueError, q("transform: scale=nan is invalid")),

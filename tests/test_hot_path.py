@@ -1,6 +1,6 @@
 """The per-step shortcuts of issue 12 give what the long way gives (docs/notes.md, "the same episodes with less
 Python"): the plain-number path of ``check_number``, the finger gain written only when it changes, the shallow copy
-of a vector env's infos and the premise it rests on."""
+of a vector env's infos and the premise it rests on; the tactile read of any batch of pad images."""
 import copy
 
 import numpy as np
@@ -80,7 +80,7 @@ def test_each_step_returns_new_infos_so_a_shallow_copy_is_safe():
     assert buffer[0] is infos[0]                       # the copy is a new list
 
 
-def test_the_stride_1_read_is_downsample_s_and_refuses_what_is_not_pad_images():
+def test_the_tactile_read_takes_any_pad_images_and_refuses_what_downsample_refuses():
     from tactile_tutorial.sensors import TactileFeatures
     from tactile_tutorial.tactile import downsample, transform
 
@@ -90,5 +90,5 @@ def test_the_stride_1_read_is_downsample_s_and_refuses_what_is_not_pad_images():
     np.testing.assert_array_equal(features.taxels(forces[None]), features.taxels(forces))   # a batch, flattened
     np.testing.assert_array_equal(features.taxels(forces[0]), transform(forces[0].reshape(-1), "log"))   # one pad
     for bad in (forces.reshape(-1), np.array([["a"]]), 3.0):
-        with pytest.raises(ValueError, match=r"taxels: forces of shape .* are invalid: allowed: an array of forces"):
+        with pytest.raises(ValueError, match=r"downsample: image of shape .* is invalid: allowed: an array of numbers"):
             features.taxels(bad)
