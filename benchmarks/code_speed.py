@@ -30,9 +30,9 @@ import hashlib, json, sys, tempfile, time
 import numpy as np, torch
 import tactile_tutorial
 from tactile_tutorial import seeds
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.physics import GraspPhysics
-from tactile_tutorial.training import TrainConfig, train
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.physics import GraspPhysics
+from tactile_tutorial.learn.training import TrainConfig, train
 torch.set_num_threads(1)
 episodes, ppo_steps = int(sys.argv[1]), int(sys.argv[2])
 physics = [0.0]

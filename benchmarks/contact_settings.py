@@ -24,12 +24,12 @@ import time
 import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
-from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-from tactile_tutorial.contacts import affinity_allows, contact_forces
-from tactile_tutorial.hand import geom_class
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.rollout import rollout
+from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
+from tactile_tutorial.touch.contacts import affinity_allows, contact_forces
+from tactile_tutorial.grasp.hand import geom_class
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.grasp.rollout import rollout
 
 BITS = {"hand": {"taxel": (1, 1), "link": (2, 0), "object": (1, 3), "table": (3, 3)},
         "notebook 02": {"taxel": (2, 0), "link": (1, 1), "object": (1, 3), "table": (1, 1)}}

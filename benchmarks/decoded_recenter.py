@@ -29,14 +29,16 @@ from pathlib import Path
 import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
-from tactile_tutorial import runs, seeds
-from tactile_tutorial.evaluation import evaluate_many, load_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
-from tactile_tutorial.information import NearestNeighbours, RecenterController, decision_point_dataset, informative_columns
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.parallel import one_thread
-from tactile_tutorial.results import arm_summary, outcome_matrix, split_record, training_card
-from tactile_tutorial.statistics import paired_summary
+from tactile_tutorial.learn import runs
+from tactile_tutorial import seeds
+from tactile_tutorial.learn.evaluation import evaluate_many, load_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.learn.information import NearestNeighbours, RecenterController, decision_point_dataset, informative_columns
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.lab.parallel import one_thread
+from tactile_tutorial.lab.results import arm_summary, outcome_matrix, split_record, training_card
+from tactile_tutorial.learn.statistics import paired_summary
 
 ROOT = Path(__file__).resolve().parents[1]
 SPLITS = {"sweep": (seeds.SWEEP, 100), "evaluation": (seeds.EVALUATION, 100), "test": (seeds.TEST, 500)}

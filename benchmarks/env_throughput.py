@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
-from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.grasp.env import TactileGraspEnv
 
 
 def time_env(env, episodes, record=None):

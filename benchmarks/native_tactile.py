@@ -12,8 +12,8 @@ import mujoco
 import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
-from tactile_tutorial import fidelity
-from tactile_tutorial.sensors import sensor_from_dict
+from tactile_tutorial.touch import fidelity
+from tactile_tutorial.touch.sensors import sensor_from_dict
 
 PAD = sensor_from_dict({"design": "tactile_sensor", **fidelity.RIG_PAD})
 

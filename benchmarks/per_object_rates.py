@@ -3,7 +3,7 @@ over each arm's runs: what ``sweep --evaluate``'s pooled tables do not show.
 
     .venv/bin/python benchmarks/per_object_rates.py EVALUATIONS RUN [RUN ...] [--level 1.0]
 
-e.g. the 4 ms check of issue 12 against the shipped 2 ms runs, on the same seeds.SWEEP episodes (docs/notes.md):
+e.g. the 4 ms check of issue 12 against the shipped 2 ms runs, on the same seeds.SWEEP episodes (docs/lab_log.md#issue-12-a-4-ms-step-keeps-the-shipped-quality-checked-on-validation-and-seedssweep-no-test-table):
 
     .venv/bin/python benchmarks/per_object_rates.py runs/exp/ts4/evaluations.json runs/exp/ts4/*_seed?
     .venv/bin/python benchmarks/per_object_rates.py assets/sweeps/noise/evaluations.json assets/checkpoints/*_seed?

@@ -25,10 +25,10 @@ import numpy as np
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
 import mujoco
 from tactile_tutorial import seeds
-from tactile_tutorial.evaluation import load_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.physics import GraspPhysics
+from tactile_tutorial.learn.evaluation import load_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.grasp.physics import GraspPhysics
 
 SHIPPED = Path(__file__).resolve().parent.parent / "assets" / "checkpoints" / "touch_seed0"
 FIRST = seeds.EXPERIMENTS + 9_200_000

@@ -16,10 +16,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from tactile_tutorial import runs, seeds
-from tactile_tutorial.evaluation import load_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
-from tactile_tutorial.rollout import rollout
+from tactile_tutorial.learn import runs
+from tactile_tutorial import seeds
+from tactile_tutorial.learn.evaluation import load_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.grasp.rollout import rollout
 
 SHIPPED = Path(__file__).parents[1] / "assets" / "checkpoints"
 FIRST_SEED = seeds.EXPERIMENTS + 600_000

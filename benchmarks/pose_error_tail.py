@@ -3,7 +3,7 @@ and the scripted oracle, and what the probe felt there.
 
     .venv/bin/python benchmarks/pose_error_tail.py [--object sphere] [--per-level 6] RUN [RUN ...]
 
-e.g. the shipped touch runs (issue 12, docs/notes.md):
+e.g. the shipped touch runs (issue 12, docs/lab_log.md#issue-12-fewer-steps-other-recipes-and-where-the-touch-arm-fails):
 
     .venv/bin/python benchmarks/pose_error_tail.py assets/checkpoints/touch_seed? assets/checkpoints/no_touch_seed0
 
@@ -27,11 +27,12 @@ import torch
 from scipy import stats
 
 from tactile_tutorial import seeds
-from tactile_tutorial.baselines import oracle_policy
-from tactile_tutorial.evaluation import drawn_pose_errors, evaluate_errors, load_policy, pose_error_grid
-from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.results import runs_physics
+from tactile_tutorial.grasp.baselines import oracle_policy
+from tactile_tutorial.learn.evaluation import drawn_pose_errors, evaluate_errors, load_policy, pose_error_grid
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.lab.results import runs_step
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -50,7 +51,7 @@ def main() -> None:
     torch.set_num_threads(1)
     configs = [json.loads((run / "state.json").read_text())["config"] for run in args.runs]
     try:
-        runs_physics(configs)
+        runs_step(configs)
     except ValueError as exc:
         parser.error(str(exc))
     forced = pose_error_grid(np.array(args.levels) / 1000, args.per_level)     # the seeds: evaluate_errors' default

@@ -22,8 +22,10 @@ from pathlib import Path
 
 import torch
 
-from tactile_tutorial import runs, seeds, training
-from tactile_tutorial.training import LEGACY_FIELDS, TrainConfig
+from tactile_tutorial.learn import runs, training
+from tactile_tutorial import seeds
+from tactile_tutorial.learn.training import TrainConfig
+from tactile_tutorial.learn.records import LEGACY_FIELDS
 
 BEFORE = {**LEGACY_FIELDS, "n_steps": 512, "batch_size": 512}
 RECIPES = [("before: every step, 8 x 512", BEFORE), ("now: TrainConfig's defaults", {})]

@@ -20,13 +20,13 @@ from pathlib import Path
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
 from tactile_tutorial import seeds
-from tactile_tutorial.cli import REPRODUCE_TEST_TRIALS
-from tactile_tutorial.evaluation import load_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.results import BASELINES, TEST_BASELINES
-from tactile_tutorial.rollout import rollout
-from tactile_tutorial.training import TrainConfig
+from tactile_tutorial.lab.cli import REPRODUCE_TEST_TRIALS
+from tactile_tutorial.learn.evaluation import load_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.lab.results import BASELINES, TEST_BASELINES
+from tactile_tutorial.grasp.rollout import rollout
+from tactile_tutorial.learn.training import TrainConfig
 
 from physics_probes import PhysicsClock  # (this folder: the benchmarks' shared physics timer)
 

@@ -4,7 +4,7 @@ to the task.
     .venv/bin/python benchmarks/sensor_designs.py [--sections fidelity cost worth] [--episodes 10]
         [--worth-trials 100] [--out assets/sensor_designs/results.json]
 
-1. Fidelity (``tactile_tutorial.fidelity``, each design on the rig's 5 x 5 pad of 4 mm pitch,
+1. Fidelity (``tactile_tutorial.touch.fidelity``, each design on the rig's 5 x 5 pad of 4 mm pitch,
    ``fidelity.RIG_PAD``): the 5 mm sphere indenter pressed on each design's pad with 0.5, 1, 2
    and 5 N, centred and a quarter and half a pitch off-centre, then dragged 4 mm sideways under 1 N. The total
    reading against the load (error in %), the centroid against the true contact point (mm), the cells lit
@@ -34,11 +34,11 @@ from pathlib import Path
 
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
-from tactile_tutorial import runs
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.runs import atomic_write_text
-from tactile_tutorial.sensor_comparison import WORTH_SEED, cost_rows, fidelity_row, worth_row
-from tactile_tutorial.sensors import DESIGN_VARIANTS
+from tactile_tutorial.learn import runs
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.learn.runs import atomic_write_text
+from tactile_tutorial.learn.sensor_comparison import WORTH_SEED, cost_rows, fidelity_row, worth_row
+from tactile_tutorial.touch.sensors import DESIGN_VARIANTS
 
 SHIPPED_DESIGN = {"design": "taxel_pad"}
 SHIPPED_RUN = Path("assets/sweeps/noise/touch_seed0_noise_scale1.0")
@@ -57,9 +57,9 @@ def ppo_runs(variants: dict, root: Path, steps: int, jobs: int) -> dict:
     """Train the touch arm, seed 0, on each design (``python -m tactile_tutorial train``, ``jobs`` at a time; a run
     already finished is kept, an interrupted one resumed), then score each best checkpoint on seeds 0..99 per
     object (``results.evaluate_run``: the model card). The shipped design's row is the shipped touch seed 0."""
-    from tactile_tutorial import checkpoints
-    from tactile_tutorial.results import evaluate_run
-    from tactile_tutorial.training import LEGACY_FIELDS
+    from tactile_tutorial.learn import checkpoints
+    from tactile_tutorial.lab.results import evaluate_run
+    from tactile_tutorial.learn.records import LEGACY_FIELDS
 
     if not (SHIPPED_RUN / runs.MODEL_CARD).exists():
         raise FileNotFoundError(f"{SHIPPED_RUN} has no model card: the shipped design's row is that run")

@@ -17,11 +17,13 @@ from pathlib import Path
 
 import torch
 
-from tactile_tutorial import runs, seeds
-from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-from tactile_tutorial.evaluation import evaluate, evaluate_many, load_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
-from tactile_tutorial.objects import OBJECT_NAMES
+from tactile_tutorial.learn import runs
+from tactile_tutorial import seeds
+from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
+from tactile_tutorial.learn.evaluation import evaluate, evaluate_many, load_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
 
 SHIPPED = Path(__file__).parents[1] / "assets" / "checkpoints"
 FIRST_SEED = seeds.EXPERIMENTS + 900_000

@@ -37,13 +37,16 @@ from pathlib import Path
 import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
-from tactile_tutorial import noise, observation, reward, runs, seeds
-from tactile_tutorial.evaluation import evaluate, evaluate_errors, load_policy, pose_error_grid, success_rates
-from tactile_tutorial.grasp_env import TactileGraspEnv, run_env_kwargs
-from tactile_tutorial.information import NearestNeighbours, decision_point_dataset, informative_columns
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.parallel import one_thread
-from tactile_tutorial.rollout import rollout
+from tactile_tutorial.grasp import noise, observation, reward
+from tactile_tutorial.learn import runs
+from tactile_tutorial import seeds
+from tactile_tutorial.learn.evaluation import evaluate, evaluate_errors, load_policy, pose_error_grid, success_rates
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.learn.information import NearestNeighbours, decision_point_dataset, informative_columns
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.lab.parallel import one_thread
+from tactile_tutorial.grasp.rollout import rollout
 
 LEVELS = (0.018, 0.022, 0.024, 0.026, 0.028, 0.030, 0.033)
 """forced |x| errors (m) on the sphere."""
@@ -202,7 +205,7 @@ def _teacher(decay: bool, steps: int = 20, dims: int = 4, lr: float = 1e-3, batc
         import stable_baselines3 as sb3
         import torch
         from stable_baselines3.common.callbacks import BaseCallback
-        from tactile_tutorial.baselines import oracle_policy
+        from tactile_tutorial.grasp.baselines import oracle_policy
 
         class Teacher(BaseCallback):
             def _on_training_start(self):
@@ -286,7 +289,7 @@ VARIANTS = {
 - ``action_mask``, ``fold_idle``, ``fold_idle_mask``: ``TrainConfig.mask_ignored_actions`` (PPO's log-probabilities
   over only the action entries the env applies), ``fold_idle_prefix`` (the idle prefix played in the training envs'
   reset), or both, the library's defaults since; every other variant trains without them, as it did
-  (``training.LEGACY_FIELDS``). ``--steps`` sets the run's length (PPO's steps: 23 an episode when folded)."""
+  (``records.LEGACY_FIELDS``). ``--steps`` sets the run's length (PPO's steps: 23 an episode when folded)."""
 
 
 def _apply(variant: str) -> tuple[dict, dict]:
@@ -349,7 +352,7 @@ def cmd_actions(args):
 
 def _oracle_recenter(policy):
     """``policy`` everywhere but in the recenter phase, where the oracle's hand actions (0-3) replace its own."""
-    from tactile_tutorial.baselines import oracle_policy
+    from tactile_tutorial.grasp.baselines import oracle_policy
 
     def act(obs, task):
         action = np.array(policy(obs, task), dtype=np.float32)
@@ -408,7 +411,8 @@ def cmd_noise(args):
 
 
 def cmd_train(args):
-    from tactile_tutorial.training import LEGACY_FIELDS, TrainConfig, train
+    from tactile_tutorial.learn.training import TrainConfig, train
+    from tactile_tutorial.learn.records import LEGACY_FIELDS
     kwargs, config = _apply(args.variant)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -66,16 +66,17 @@ import mujoco
 import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
-from tactile_tutorial import checkpoints, seeds, training
-from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-from tactile_tutorial.contacts import affinity_allows
-from tactile_tutorial.evaluation import LearnedPolicy
-from tactile_tutorial.hand import HandConfig, geom_class
-from tactile_tutorial.grasp_env import TactileGraspEnv, control_substeps
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.physics import GraspPhysics
-from tactile_tutorial.rollout import rollout
-from tactile_tutorial.schedule import PhaseSchedule
+from tactile_tutorial.learn import checkpoints, training
+from tactile_tutorial import seeds
+from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
+from tactile_tutorial.touch.contacts import affinity_allows
+from tactile_tutorial.learn.evaluation import LearnedPolicy
+from tactile_tutorial.grasp.hand import HandConfig, geom_class
+from tactile_tutorial.grasp.env import TactileGraspEnv, control_substeps
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.grasp.physics import GraspPhysics
+from tactile_tutorial.grasp.rollout import rollout
+from tactile_tutorial.grasp.schedule import PhaseSchedule
 
 SEED_TRAIN = seeds.EXPERIMENTS + 100_000
 SEED_VALIDATION = seeds.EXPERIMENTS + 200_000
@@ -600,7 +601,7 @@ def taxel_indices(model):
 RECOMMENDED = Lever("4 ms x 10 (the default since issue 12)", timestep=0.004)
 """the physics of the library's default since issue 12 (the two code levers are the library's own now); section
 5 trains with it against the 2 ms step of every run before it. Until issue 12 chose 4 ms this was 5 ms x 8 + both
-code levers (the tables in docs/notes.md, "Where a training step's time goes", measured that)."""
+code levers (the tables in docs/lab_log.md, "Where a training step's time goes", measured that)."""
 
 
 def default_levers():

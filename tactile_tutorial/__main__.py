@@ -1,3 +1,3 @@
-from tactile_tutorial.cli import main
+from tactile_tutorial.lab.cli import main
 
 main()

@@ -6,7 +6,7 @@ A seed fixes an episode's object pose error (``TactileGraspEnv.reset(seed=...)``
 range                   first seed       used by
 ======================  ===============  ==============================================================
 ``EVALUATION``          0                the paper-style table: seeds ``0 .. trials - 1`` per object.
-                                         Design variants were compared on it (``docs/notes.md``), so it
+                                         Design variants were compared on it (``docs/lab_log.md``), so it
                                          is *not* an untouched test set.
 ``VALIDATION``          50,000           training's checkpoint selection: object i's seeds start at
                                          ``VALIDATION + i * VALIDATION_STAGGER``.

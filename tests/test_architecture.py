@@ -8,7 +8,7 @@ from pathlib import Path
 ROOT = Path(__file__).parents[1]
 PACKAGE = ROOT / "tactile_tutorial"
 STRINGS = re.compile(r"\"[^\"]*\"|'[^']*'")
-ALLOWED = {("tactile_tutorial/training.py", f"model.{name}") for name in ("_last_obs", "_last_episode_starts",
+ALLOWED = {("tactile_tutorial/learn/training.py", f"model.{name}") for name in ("_last_obs", "_last_episode_starts",
                                                                            "_n_updates")}
 """SB3 keeps a run's place in its rollout stream in these and offers no public API to restore it: training's
 ``_snapshot``/``_restore`` are the one place that touches them, so a resumed run continues exactly."""
@@ -74,11 +74,57 @@ def test_imports_flow_one_way():
         if node not in state:
             visit(node, [node])
     assert not cycles, cycles
-    # the layers the README names: the env below evaluation below training below the CLI
-    order = ["grasp_env", "evaluation", "training", "results", "sweeps", "cli"]
+    # the layers the README names: the env below evaluation below training below the lab's machinery
+    order = ["grasp.env", "learn.evaluation", "learn.training", "lab.results", "lab.sweeps", "lab.cli"]
     for low, high in zip(order, order[1:]):
         assert f"tactile_tutorial.{low}" not in _reach(graph, f"tactile_tutorial.{low}") - {f"tactile_tutorial.{low}"}
         assert f"tactile_tutorial.{high}" not in _reach(graph, f"tactile_tutorial.{low}"), (low, high)
+
+
+PARTS = ["basics", "touch", "show", "grasp", "learn", "exercises", "lab"]
+"""the package's parts, lowest first: a module imports its own part and the parts below it, never one above
+(``basics`` are the top-level modules: ``config``, ``checks``, ``seeds``, ``extras``, ``_gl``)."""
+
+
+def part_of(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 and parts[1] in PARTS else "basics"
+
+
+def test_the_parts_import_downwards_only_and_nothing_imports_the_lab():
+    graph = module_imports()
+    face = graph.pop("tactile_tutorial")
+    assert not any(part_of(t) == "lab" for t in face), f"the package's face imports the lab: {sorted(face)}"
+    graph.pop("tactile_tutorial.__main__")   # `python -m tactile_tutorial` is the lab's command line
+    upward = sorted(f"{m} -> {t}" for m, targets in graph.items() for t in targets if t != "tactile_tutorial"
+                    and PARTS.index(part_of(t)) > PARTS.index(part_of(m)))
+    assert not upward, upward
+    assert {part_of(m) for m in graph} == set(PARTS), "every part holds modules"
+
+
+def test_only_the_experiment_notebooks_import_the_lab():
+    importers = []
+    for name, text in sources():
+        if name.startswith("notebooks/") and re.search(r"^\s*(from|import) tactile_tutorial\.lab\b", text, re.M):
+            importers.append(Path(name).name[:2])
+    assert set(importers) <= {"08", "10"}, importers
+
+
+def test_an_old_flat_module_path_names_its_new_home():
+    import importlib
+
+    import tactile_tutorial
+
+    for old, new in tactile_tutorial.MOVED.items():
+        assert importlib.util.find_spec(f"tactile_tutorial.{new}") is not None, new
+        for attempt in (lambda: importlib.import_module(f"tactile_tutorial.{old}"),
+                        lambda: exec(f"from tactile_tutorial import {old}", {})):
+            try:
+                attempt()
+            except ImportError as error:
+                assert f"import tactile_tutorial.{new} instead" in str(error), error
+            else:
+                raise AssertionError(f"tactile_tutorial.{old} still imports")
 
 
 def _reach(graph, start):

@@ -34,13 +34,16 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tactile_tutorial import (constraints, contacts, fidelity, hand, information, learning_curves,  # noqa: E402
-                              noise, objects, observation, pads, recording, rendering, reward, rollout, schedule,
-                              seeds, sensors, statistics, sweeps)
-from tactile_tutorial.training import TrainConfig  # noqa: E402
-from tactile_tutorial.baselines import planned_pose_policy  # noqa: E402
-from tactile_tutorial.grasp_env import TactileGraspEnv  # noqa: E402
-from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels, pad_spec  # noqa: E402
+from tactile_tutorial import seeds  # noqa: E402
+from tactile_tutorial.grasp import hand, noise, objects, observation, recording, reward, rollout, schedule  # noqa: E402
+from tactile_tutorial.lab import sweeps  # noqa: E402
+from tactile_tutorial.learn import information, learning_curves, statistics  # noqa: E402
+from tactile_tutorial.show import rendering  # noqa: E402
+from tactile_tutorial.touch import constraints, contacts, fidelity, pads, sensors  # noqa: E402
+from tactile_tutorial.learn.training import TrainConfig  # noqa: E402
+from tactile_tutorial.grasp.baselines import planned_pose_policy  # noqa: E402
+from tactile_tutorial.grasp.env import TactileGraspEnv  # noqa: E402
+from tactile_tutorial.touch.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels, pad_spec  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
 NAN, INF = float("nan"), float("inf")
@@ -147,11 +150,12 @@ class CliExit(SystemExit):
 
 
 def cli(*argv):
-    """``tactile_tutorial.cli.main(argv)`` in a scratch folder, with training (in-process and sweeps') refused (a case
+    """``tactile_tutorial.lab.cli.main(argv)`` in a scratch folder, with training (in-process and sweeps') refused (a case
     that got that far would count as accepted); a refusal re-raised as ``CliExit`` carrying the message."""
     from unittest import mock
 
-    from tactile_tutorial import cli as cli_module, sweeps as sweeps_module, training
+    from tactile_tutorial.lab import cli as cli_module, sweeps as sweeps_module
+    from tactile_tutorial.learn import training
 
     def refuse(*args, **kwargs):
         raise AssertionError("the command was accepted: it would have trained")
@@ -223,8 +227,8 @@ def in_subprocess(code: str, mujoco_gl: str | None):
 
 RENDER_PAD = """
 import tactile_tutorial
-from tactile_tutorial.pads import pad_spec
-from tactile_tutorial.rendering import render
+from tactile_tutorial.touch.pads import pad_spec
+from tactile_tutorial.show.rendering import render
 import mujoco
 model = pad_spec().compile()
 result = render(model, mujoco.MjData(model))
@@ -232,7 +236,7 @@ result = render(model, mujoco.MjData(model))
 MUJOCO_FIRST = "import mujoco\n"
 RENDER_ENV = """
 import tactile_tutorial
-from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.grasp.env import TactileGraspEnv
 env = TactileGraspEnv(object="sphere", render_mode="rgb_array")
 env.reset(seed=0)
 result = env.render()
@@ -270,9 +274,9 @@ def q(text: str) -> str:
 
 # ----------------------------------------------------------------------------------------------- the table
 E = functools.partial(TactileGraspEnv, object="sphere")
-T = "tactile_tutorial/training.py (another change)"
-EV = "tactile_tutorial/evaluation.py (another change)"
-RU = "tactile_tutorial/runs.py (another change)"
+T = "tactile_tutorial/learn/training.py (another change)"
+EV = "tactile_tutorial/learn/evaluation.py (another change)"
+RU = "tactile_tutorial/learn/runs.py (another change)"
 
 CASES: list[Case] = [Case(*row) for row in [
     # --- the env's constructor -------------------------------------------------------------------------
@@ -555,9 +559,9 @@ CASES: list[Case] = [Case(*row) for row in [
     ("sweeps.expand({'grid': {'seed': [0]}, 'also': [{'seed': [0]}]}) (the same point twice)", lambda: sweeps.expand({"grid": {"seed": [0]}, "also": [{"seed": [0]}]}), ValueError, q("two runs would share the folder 'touch_seed0'")),
     ("sweeps.expand({'evaluate': {'baselines': ['oracel']}})", lambda: sweeps.expand({"evaluate": {"baselines": ["oracel"]}}), ValueError, q("evaluate.baselines=['oracel'] is invalid: allowed: a list of ['floor', 'oracle', 'decoder_touch', 'decoder_no_touch']")),
     ("sweeps.expand({'evaluate': {'compare': 'stride=2'}}) (no such group)", lambda: sweeps.expand({"evaluate": {"compare": "stride=2"}}), ValueError, q("evaluate.compare='stride=2' is invalid: allowed: one of the sweep's groups")),
-    ("sweeps.crossing_level([1, 2], [0.9], 0.8) (lengths differ)", lambda: sweeps.crossing_level([1, 2], [0.9], 0.8), ValueError, q("crossing_level: levels (2) and success (1) are invalid")),
-    ("sweeps.crossing_level([2, 1], [0.9, 0.8], 0.8) (decreasing)", lambda: sweeps.crossing_level([2, 1], [0.9, 0.8], 0.8), ValueError, q("crossing_level: levels=[2.0, 1.0] is invalid: allowed: increasing levels")),
-    ("statistics.drop_difference_interval with unpaired shapes", lambda: __import__("tactile_tutorial.statistics", fromlist=["_"]).drop_difference_interval([[1, 0]], [[1]], [[1, 0]], [[1, 0]]), ValueError, q("are not paired")),
+    ("statistics.crossing_level([1, 2], [0.9], 0.8) (lengths differ)", lambda: statistics.crossing_level([1, 2], [0.9], 0.8), ValueError, q("crossing_level: levels (2) and success (1) are invalid")),
+    ("statistics.crossing_level([2, 1], [0.9, 0.8], 0.8) (decreasing)", lambda: statistics.crossing_level([2, 1], [0.9, 0.8], 0.8), ValueError, q("crossing_level: levels=[2.0, 1.0] is invalid: allowed: increasing levels")),
+    ("statistics.drop_difference_interval with unpaired shapes", lambda: __import__("tactile_tutorial.learn.statistics", fromlist=["_"]).drop_difference_interval([[1, 0]], [[1]], [[1, 0]], [[1, 0]]), ValueError, q("are not paired")),
     ("sweeps.expand({'evaluate': {'noise_scales': [1, 1.0]}}) (one level twice)", lambda: sweeps.expand({"evaluate": {"noise_scales": [1, 1.0]}}), ValueError, q("evaluate.noise_scales=[1, 1.0] is invalid: allowed: distinct levels")),
     ("sweeps.expand({'evaluate': {'baselines': [['floor']]}}) (a list in the list)", lambda: sweeps.expand({"evaluate": {"baselines": [["floor"]]}}), ValueError, q("evaluate.baselines=[['floor']] is invalid")),
     ("sweeps.expand({'env': {'touch': True}}) (the arm is a grid key)", lambda: sweeps.expand({"env": {"touch": True}}), ValueError, q("['touch'] in [env] or a grid is invalid")),
@@ -673,7 +677,7 @@ CASES: list[Case] = [Case(*row) for row in [
     ("decoder_baseline(True, n_fit=20, n_eval=0)", lambda: information.decoder_baseline(True, n_fit=20, n_eval=0), ValueError, q("decoder_baseline: n_eval=0 is invalid")),
     ("decoder_baseline(True, model='svm')", lambda: information.decoder_baseline(True, model="svm"), ValueError, q("decoder_baseline: model='svm' is invalid: allowed: one of ['knn', 'ridge']")),
     ("decoder_baseline('yes')", lambda: information.decoder_baseline("yes"), ValueError, q("decoder_baseline: touch='yes' is invalid")),
-    ("results.baseline_row('median')", lambda: __import__("tactile_tutorial.results", fromlist=["x"]).baseline_row("median", 1), ValueError, q("baseline_row: label='median' is invalid: allowed: one of ['trust the estimate (scripted floor)'")),
+    ("results.baseline_row('median')", lambda: __import__("tactile_tutorial.lab.results", fromlist=["x"]).baseline_row("median", 1), ValueError, q("baseline_row: label='median' is invalid: allowed: one of ['trust the estimate (scripted floor)'")),
     ("GraspPhysics.step(0) (silently one substep before)", lambda: env().physics.step(0), ValueError, q("GraspPhysics.step: n=0 is invalid: allowed: an integer >= 1")),
     ("decoder_baseline(True, n_fit=10**7)", lambda: information.decoder_baseline(True, n_fit=10**7), ValueError, q("decoder_baseline: n_fit=10000000 is invalid: allowed: an integer >= 5 and <= 1,000,000")),
     ("decoder_baseline(True, seed=seeds.DECODER_FIT) (scored on its own fitting seeds)", lambda: information.decoder_baseline(True, n_fit=5, seed=seeds.DECODER_FIT), ValueError, q("decoder_baseline: seed=2000000 is invalid: allowed: evaluation seeds outside the fitting range")),
@@ -731,35 +735,35 @@ CASES: list[Case] = [Case(*row) for row in [
     ("cli: results --out {scratch} (no runs)", lambda: cli("results", "--out", "{scratch}"), SystemExit, q("no trained runs")),
     ("cli: fly (an unknown command)", lambda: cli("fly"), SystemExit, q("invalid choice: 'fly'")),
     # --- training, evaluation and the run folder ------------------------------------------------------
-    ("evaluate(policy, env, ['cube'], n_trials=1)", lambda: module("evaluation").evaluate(planned_pose_policy, env(), ["cube"], n_trials=1), ValueError, q("'cube' is invalid: allowed: ['sphere']")),
-    ("evaluate(policy, env, ['sphere'], n_trials=0)", lambda: module("evaluation").evaluate(planned_pose_policy, env(), ["sphere"], n_trials=0), ValueError, q("n_trials=0 is invalid")),
-    ("success_rates(policy, env, ['sphere'], n_trials=0)", lambda: module("evaluation").success_rates(planned_pose_policy, env(), ["sphere"], n_trials=0), ValueError, q("n_trials=0 is invalid")),
-    ("evaluate(policy, env, 'sphere', n_trials=1) (a string)", lambda: module("evaluation").evaluate(planned_pose_policy, env(), "sphere", n_trials=1), ValueError, q("objects='sphere' is invalid")),
-    ("evaluate_many({}, env, ['sphere'])", lambda: module("evaluation").evaluate_many({}, env(), ["sphere"], n_trials=1), ValueError, q("policies={} is invalid: allowed: a non-empty dict {name: policy}")),
-    ("evaluate_many([policy], env, ['sphere']) (a list)", lambda: module("evaluation").evaluate_many([planned_pose_policy], env(), ["sphere"], n_trials=1), ValueError, q("is invalid: allowed: a non-empty dict {name: policy}")),
-    ("evaluate_many({'a': 3}, env, ['sphere'])", lambda: module("evaluation").evaluate_many({"a": 3}, env(), ["sphere"], n_trials=1), TypeError, q("policy=3 is invalid")),
-    ("load_policy('/nonexistent/run', env)", lambda: module("evaluation").load_policy("/nonexistent/run", env()), (FileNotFoundError, ValueError), q("/nonexistent/run")),
-    ("pose_error_grid(levels=[-0.01], 2)", lambda: module("evaluation").pose_error_grid([-0.01], 2), ValueError, q("levels=[-0.01] is invalid: allowed: a list of |x| errors >= 0 and <= 0.1 (m)")),
-    ("pose_error_grid([0.02], per_level=0)", lambda: module("evaluation").pose_error_grid([0.02], 0), ValueError, q("per_level=0 is invalid")),
-    ("evaluate_errors(errors of shape (3,))", lambda: module("evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "sphere", np.zeros(3)), ValueError, q("errors of shape (3,) is invalid: allowed: at least one finite pose error (x, y, z within +/- 0.1 m, yaw within +/- pi), shape (..., 4)")),
-    ("evaluate_errors(object='teapot')", lambda: module("evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "teapot", np.zeros((1, 4))), ValueError, q("object='teapot' is invalid: allowed: one of this env's")),
-    ("pose_error_grid(levels in mm: [18])", lambda: module("evaluation").pose_error_grid([18], 2), ValueError, q("levels=[18] is invalid: allowed: a list of |x| errors >= 0 and <= 0.1 (m)")),
-    ("pose_error_grid([0.02], 2, seed=None)", lambda: module("evaluation").pose_error_grid([0.02], 2, seed=None), ValueError, q("seed=None is invalid: allowed: an integer >= 0")),
-    ("evaluate_errors(errors='x')", lambda: module("evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "sphere", "x"), ValueError, q("errors='x' is invalid: allowed: an array of finite numbers")),
-    ("evaluate_errors(no errors: shape (0, 4))", lambda: module("evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "sphere", np.zeros((0, 4))), ValueError, q("errors of shape (0, 4) is invalid: allowed: at least one")),
-    ("drawn_pose_errors(count=0)", lambda: module("evaluation").drawn_pose_errors(env(), "sphere", 0, 0), ValueError, q("count=0 is invalid: allowed: an integer >= 1")),
-    ("LearnedPolicy(obs of the wrong size)", lambda: module("evaluation").load_policy("assets/checkpoints/touch_seed0", module("grasp_env").TactileGraspEnv(object="sphere"))(np.zeros(3)), ValueError, q("obs of shape (3,) is invalid: allowed: an observation of shape")),
-    ("load_policy(a shipped run, an env stepping 5 ms)", lambda: module("evaluation").load_policy("assets/checkpoints/touch_seed0", module("grasp_env").TactileGraspEnv(object="sphere", hand={"timestep": 0.005})), ValueError, q("substeps, but the env steps 5 ms x 8; build the env with hand=")),
-    ("TrainConfig(clip_range=-1)", lambda: module("training").TrainConfig(clip_range=-1), ValueError, q("TrainConfig.clip_range=-1 is invalid")),
-    ("TrainConfig(learning_rate='fast')", lambda: module("training").TrainConfig(learning_rate="fast"), ValueError, q("TrainConfig.learning_rate='fast' is invalid")),
-    ("TrainConfig(train_noise_scale='a')", lambda: module("training").TrainConfig(train_noise_scale="a"), ValueError, q("TrainConfig.train_noise_scale='a' is invalid")),
-    ("TrainConfig(total_steps=True)", lambda: module("training").TrainConfig(total_steps=True), ValueError, q("TrainConfig.total_steps=True is invalid")),
-    ("TrainConfig(net_arch=64)", lambda: module("training").TrainConfig(net_arch=64), ValueError, q("TrainConfig.net_arch=64 is invalid")),
-    ("TrainConfig(net_arch=(True,))", lambda: module("training").TrainConfig(net_arch=(True,)), ValueError, q("TrainConfig.net_arch=(True,) is invalid")),
-    ("TrainConfig(objects='column') (a string)", lambda: module("training").TrainConfig(objects="column"), ValueError, q("TrainConfig.objects='column' is invalid")),
-    ("TrainConfig(normalize_reward='yes')", lambda: module("training").TrainConfig(normalize_reward="yes"), ValueError, q("TrainConfig.normalize_reward='yes' is invalid")),
-    ("TrainConfig(env_kwargs={'objekt': 1})", lambda: module("training").TrainConfig(env_kwargs={"objekt": 1}), (ValueError, TypeError), q("objekt")),
-    ("run_name(True, -1)", lambda: module("runs").run_name(True, -1), ValueError, q("seed=-1 is invalid")),
+    ("evaluate(policy, env, ['cube'], n_trials=1)", lambda: module("learn.evaluation").evaluate(planned_pose_policy, env(), ["cube"], n_trials=1), ValueError, q("'cube' is invalid: allowed: ['sphere']")),
+    ("evaluate(policy, env, ['sphere'], n_trials=0)", lambda: module("learn.evaluation").evaluate(planned_pose_policy, env(), ["sphere"], n_trials=0), ValueError, q("n_trials=0 is invalid")),
+    ("success_rates(policy, env, ['sphere'], n_trials=0)", lambda: module("learn.evaluation").success_rates(planned_pose_policy, env(), ["sphere"], n_trials=0), ValueError, q("n_trials=0 is invalid")),
+    ("evaluate(policy, env, 'sphere', n_trials=1) (a string)", lambda: module("learn.evaluation").evaluate(planned_pose_policy, env(), "sphere", n_trials=1), ValueError, q("objects='sphere' is invalid")),
+    ("evaluate_many({}, env, ['sphere'])", lambda: module("learn.evaluation").evaluate_many({}, env(), ["sphere"], n_trials=1), ValueError, q("policies={} is invalid: allowed: a non-empty dict {name: policy}")),
+    ("evaluate_many([policy], env, ['sphere']) (a list)", lambda: module("learn.evaluation").evaluate_many([planned_pose_policy], env(), ["sphere"], n_trials=1), ValueError, q("is invalid: allowed: a non-empty dict {name: policy}")),
+    ("evaluate_many({'a': 3}, env, ['sphere'])", lambda: module("learn.evaluation").evaluate_many({"a": 3}, env(), ["sphere"], n_trials=1), TypeError, q("policy=3 is invalid")),
+    ("load_policy('/nonexistent/run', env)", lambda: module("learn.evaluation").load_policy("/nonexistent/run", env()), (FileNotFoundError, ValueError), q("/nonexistent/run")),
+    ("pose_error_grid(levels=[-0.01], 2)", lambda: module("learn.evaluation").pose_error_grid([-0.01], 2), ValueError, q("levels=[-0.01] is invalid: allowed: a list of |x| errors >= 0 and <= 0.1 (m)")),
+    ("pose_error_grid([0.02], per_level=0)", lambda: module("learn.evaluation").pose_error_grid([0.02], 0), ValueError, q("per_level=0 is invalid")),
+    ("evaluate_errors(errors of shape (3,))", lambda: module("learn.evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "sphere", np.zeros(3)), ValueError, q("errors of shape (3,) is invalid: allowed: at least one finite pose error (x, y, z within +/- 0.1 m, yaw within +/- pi), shape (..., 4)")),
+    ("evaluate_errors(object='teapot')", lambda: module("learn.evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "teapot", np.zeros((1, 4))), ValueError, q("object='teapot' is invalid: allowed: one of this env's")),
+    ("pose_error_grid(levels in mm: [18])", lambda: module("learn.evaluation").pose_error_grid([18], 2), ValueError, q("levels=[18] is invalid: allowed: a list of |x| errors >= 0 and <= 0.1 (m)")),
+    ("pose_error_grid([0.02], 2, seed=None)", lambda: module("learn.evaluation").pose_error_grid([0.02], 2, seed=None), ValueError, q("seed=None is invalid: allowed: an integer >= 0")),
+    ("evaluate_errors(errors='x')", lambda: module("learn.evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "sphere", "x"), ValueError, q("errors='x' is invalid: allowed: an array of finite numbers")),
+    ("evaluate_errors(no errors: shape (0, 4))", lambda: module("learn.evaluation").evaluate_errors(lambda o, e: np.zeros(10), env(), "sphere", np.zeros((0, 4))), ValueError, q("errors of shape (0, 4) is invalid: allowed: at least one")),
+    ("drawn_pose_errors(count=0)", lambda: module("learn.evaluation").drawn_pose_errors(env(), "sphere", 0, 0), ValueError, q("count=0 is invalid: allowed: an integer >= 1")),
+    ("LearnedPolicy(obs of the wrong size)", lambda: module("learn.evaluation").load_policy("assets/checkpoints/touch_seed0", module("grasp.env").TactileGraspEnv(object="sphere"))(np.zeros(3)), ValueError, q("obs of shape (3,) is invalid: allowed: an observation of shape")),
+    ("load_policy(a shipped run, an env stepping 5 ms)", lambda: module("learn.evaluation").load_policy("assets/checkpoints/touch_seed0", module("grasp.env").TactileGraspEnv(object="sphere", hand={"timestep": 0.005})), ValueError, q("substeps, but the env steps 5 ms x 8; build the env with hand=")),
+    ("TrainConfig(clip_range=-1)", lambda: module("learn.training").TrainConfig(clip_range=-1), ValueError, q("TrainConfig.clip_range=-1 is invalid")),
+    ("TrainConfig(learning_rate='fast')", lambda: module("learn.training").TrainConfig(learning_rate="fast"), ValueError, q("TrainConfig.learning_rate='fast' is invalid")),
+    ("TrainConfig(train_noise_scale='a')", lambda: module("learn.training").TrainConfig(train_noise_scale="a"), ValueError, q("TrainConfig.train_noise_scale='a' is invalid")),
+    ("TrainConfig(total_steps=True)", lambda: module("learn.training").TrainConfig(total_steps=True), ValueError, q("TrainConfig.total_steps=True is invalid")),
+    ("TrainConfig(net_arch=64)", lambda: module("learn.training").TrainConfig(net_arch=64), ValueError, q("TrainConfig.net_arch=64 is invalid")),
+    ("TrainConfig(net_arch=(True,))", lambda: module("learn.training").TrainConfig(net_arch=(True,)), ValueError, q("TrainConfig.net_arch=(True,) is invalid")),
+    ("TrainConfig(objects='column') (a string)", lambda: module("learn.training").TrainConfig(objects="column"), ValueError, q("TrainConfig.objects='column' is invalid")),
+    ("TrainConfig(normalize_reward='yes')", lambda: module("learn.training").TrainConfig(normalize_reward="yes"), ValueError, q("TrainConfig.normalize_reward='yes' is invalid")),
+    ("TrainConfig(env_kwargs={'objekt': 1})", lambda: module("learn.training").TrainConfig(env_kwargs={"objekt": 1}), (ValueError, TypeError), q("objekt")),
+    ("run_name(True, -1)", lambda: module("learn.runs").run_name(True, -1), ValueError, q("seed=-1 is invalid")),
 ]]
 
 assert len({c.what for c in CASES}) == len(CASES), "every case has its own description"
@@ -829,7 +833,7 @@ def test_the_table_is_large_enough():
 
 def test_an_empty_mujoco_gl_counts_as_unset():
     """``MUJOCO_GL=`` with the package imported first: it chooses egl, and rendering works."""
-    got = in_subprocess("import os, tactile_tutorial\nfrom tactile_tutorial.rendering import check_rendering\n"
+    got = in_subprocess("import os, tactile_tutorial\nfrom tactile_tutorial.show.rendering import check_rendering\n"
                         "result = (os.environ['MUJOCO_GL'], check_rendering(verbose=False))", "")
     assert got == repr(("egl", True))
 
@@ -914,7 +918,7 @@ def markdown(outcomes: dict[str, Outcome]) -> str:
         "  OpenGL context is attempted after a failed one. The osmesa case is a separate test",
         "  (`test_osmesa_without_libosmesa_says_how_to_fix`, skipped where libOSMesa is installed).",
         "- Rendering cases run in a subprocess (no screen, MUJOCO_GL as given), so the test process's OpenGL is",
-        "  untouched; CLI cases run `tactile_tutorial.cli.main` in a scratch folder with training refused.",
+        "  untouched; CLI cases run `tactile_tutorial.lab.cli.main` in a scratch folder with training refused.",
         "",
         "| # | bad input | error now (shortened) | outcome | test |",
         "|---|---|---|---|---|",

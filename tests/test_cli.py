@@ -5,11 +5,12 @@ import shlex
 
 import pytest
 
-import tactile_tutorial.training as training
-from tactile_tutorial import cli, runs
-from tactile_tutorial.cli import FIELD_FLAGS, build_parser, command_parsers, field_docstrings, main
-from tactile_tutorial.results import SET_BY_FLAGS, train_command
-from tactile_tutorial.training import TrainConfig, train
+import tactile_tutorial.learn.training as training
+from tactile_tutorial.lab import cli
+from tactile_tutorial.learn import runs
+from tactile_tutorial.lab.cli import FIELD_FLAGS, build_parser, command_parsers, field_docstrings, main
+from tactile_tutorial.lab.results import SET_BY_FLAGS, train_command
+from tactile_tutorial.learn.training import TrainConfig, train
 
 TINY = dict(total_steps=256, n_envs=2, n_steps=128, batch_size=128, n_epochs=1, checkpoint_every=256,
             n_validation=1, objects=("column",))
@@ -116,7 +117,7 @@ def test_each_flag_is_helped_by_its_fields_docstring():
     assert set(docs) == {f.name for f in dataclasses.fields(TrainConfig)}, "every field has a docstring"
     assert docs["n_envs"] == "DummyVecEnv size: batches policy inference; SubprocVecEnv never paid on 2 cores."
     assert docs["total_steps"].startswith("PPO's steps (rounded up to whole rollouts: 120,320)")
-    assert docs["total_steps"].endswith("(docs/notes.md).") and "\n" not in docs["total_steps"]
+    assert docs["total_steps"].endswith("(docs/why.md#notebook-07-ppo-training).") and "\n" not in docs["total_steps"]
     options = train_parser()._option_string_actions
     for name, option in {**FIELD_FLAGS, "seed": "--seed", "total_steps": "--steps",
                          "env_kwargs": "--env-kwargs"}.items():
@@ -190,7 +191,7 @@ def test_train_kwargs_still_set_fields_and_agree_with_the_flags(captured, capsys
 
 
 def test_env_kwargs_pass_a_hand_and_reward_scales_to_the_env(captured):
-    from tactile_tutorial.grasp_env import TactileGraspEnv
+    from tactile_tutorial.grasp.env import TactileGraspEnv
 
     env_kwargs = {"hand": {"sensor": {"design": "taxel_pad", "rows": 4, "cols": 6, "pitch": 0.004}},
                   "reward": {"hand_displacement": -5.0}}
@@ -297,7 +298,7 @@ def test_reproduce_accepts_every_option_of_results():
 
 def test_reproduce_trains_every_arm_and_seed_then_passes_its_options_to_results(tmp_path, monkeypatch):
     """reproduce is a sweep over its own grid: both arms x --seeds, each with its arm's tuning, then results."""
-    from tactile_tutorial import sweeps
+    from tactile_tutorial.lab import sweeps
 
     trained, seen = [], {}
 
@@ -324,7 +325,7 @@ def test_reproduce_trains_every_arm_and_seed_then_passes_its_options_to_results(
 
 
 def test_reproduce_keeps_finished_runs_and_does_not_score_their_test_seeds_again(tmp_path, monkeypatch):
-    from tactile_tutorial import sweeps
+    from tactile_tutorial.lab import sweeps
 
     trained, seen = [], {}
     monkeypatch.setattr(sweeps, "locate", lambda sweep, root: {s.name: Path(root) / s.name for s in sweep.runs})  # all there

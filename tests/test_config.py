@@ -23,6 +23,6 @@ def test_budget_says_which_value_it_took(monkeypatch, capsys):
 
 
 def test_rendering_works_headless():
-    from tactile_tutorial.rendering import check_rendering
+    from tactile_tutorial.show.rendering import check_rendering
 
     assert check_rendering()

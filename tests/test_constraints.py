@@ -2,7 +2,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from tactile_tutorial.constraints import constraint_dynamics, impedance, solref_to_bk
+from tactile_tutorial.touch.constraints import constraint_dynamics, impedance, solref_to_bk
 
 SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
 

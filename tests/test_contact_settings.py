@@ -10,11 +10,11 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tactile_tutorial.baselines import oracle_policy  # noqa: E402
-from tactile_tutorial.grasp_env import TactileGraspEnv  # noqa: E402
-from tactile_tutorial.hand import CONES, HandConfig, hand_scene  # noqa: E402
-from tactile_tutorial.objects import OBJECT_NAMES, add_object  # noqa: E402
-from tactile_tutorial.rollout import rollout  # noqa: E402
+from tactile_tutorial.grasp.baselines import oracle_policy  # noqa: E402
+from tactile_tutorial.grasp.env import TactileGraspEnv  # noqa: E402
+from tactile_tutorial.grasp.hand import CONES, HandConfig, hand_scene  # noqa: E402
+from tactile_tutorial.grasp.objects import OBJECT_NAMES, add_object  # noqa: E402
+from tactile_tutorial.grasp.rollout import rollout  # noqa: E402
 
 MUJOCO_DEFAULT = mujoco.MjModel.from_xml_string("<mujoco/>").opt
 

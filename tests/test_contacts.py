@@ -2,7 +2,7 @@ import itertools
 
 import mujoco
 
-from tactile_tutorial.contacts import affinity_allows, contact_pairs
+from tactile_tutorial.touch.contacts import affinity_allows, contact_pairs
 
 
 def test_affinity_rule_truth_table():

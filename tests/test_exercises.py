@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 import tactile_tutorial  # noqa: F401  (first: it picks the OpenGL backend before mujoco is used)
-from tactile_tutorial.constraints import solref_to_bk
+from tactile_tutorial.touch.constraints import solref_to_bk
 from tactile_tutorial.exercises import (affinity, friction, hand, ppo, reward, sensor_designs, setup, slide_joint,
                                         stats, taxel_array, where_touch_pays)
-from tactile_tutorial.objects import VOLUMES
+from tactile_tutorial.grasp.objects import VOLUMES
 
 
 def _raises(*args, **kwargs):

@@ -3,12 +3,12 @@ sensor design, a fourth finger. Each runs a whole episode."""
 import numpy as np
 import pytest
 
-from tactile_tutorial.baselines import oracle_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.hand import ROBOTIQ_FINGERS, FingerConfig, HandConfig
-from tactile_tutorial.objects import SHAPES, ObjectShape, geom_volume
-from tactile_tutorial.rollout import rollout
-from tactile_tutorial.sensors import SENSORS, TaxelPad, register_sensor
+from tactile_tutorial.grasp.baselines import oracle_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.hand import ROBOTIQ_FINGERS, FingerConfig, HandConfig
+from tactile_tutorial.grasp.objects import SHAPES, ObjectShape, geom_volume
+from tactile_tutorial.grasp.rollout import rollout
+from tactile_tutorial.touch.sensors import SENSORS, TaxelPad, register_sensor
 
 
 def test_a_new_object_is_one_shapes_entry(monkeypatch):
@@ -28,7 +28,7 @@ def test_an_unknown_geom_type_is_refused_not_treated_as_a_box():
 
 
 def test_a_new_sensor_design_is_one_registered_class(monkeypatch):
-    monkeypatch.setattr("tactile_tutorial.sensors.SENSORS", dict(SENSORS))
+    monkeypatch.setattr("tactile_tutorial.touch.sensors.SENSORS", dict(SENSORS))
 
     @register_sensor("total_force")
     class TotalForcePad(TaxelPad):
@@ -64,7 +64,7 @@ def test_the_number_of_fingers_comes_from_the_hand_config():
 
 
 def test_a_new_reward_term_is_one_registered_term(monkeypatch):
-    from tactile_tutorial import reward
+    from tactile_tutorial.grasp import reward
 
     monkeypatch.setattr(reward, "DEFINITIONS", dict(reward.DEFINITIONS))
     reward.add_term(reward.Term("palm_height", "m, the wrist's height above its plan", -1.0,
@@ -79,7 +79,7 @@ def test_a_new_reward_term_is_one_registered_term(monkeypatch):
 
 
 def test_a_new_observation_slice_is_one_added_slice(monkeypatch):
-    from tactile_tutorial import observation
+    from tactile_tutorial.grasp import observation
 
     monkeypatch.setattr(observation, "SLICES", observation.SLICES)
     observation.add_slice(observation.Slice(

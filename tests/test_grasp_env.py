@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import tactile_tutorial as tt
-from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.rollout import rollout
+from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.rollout import rollout
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +21,7 @@ def env_no_touch():
 
 
 def test_registered_and_made_by_id():
-    made = gymnasium.make(tt.envs.ENV_ID, object="sphere", touch=False)
+    made = gymnasium.make(tt.grasp.ENV_ID, object="sphere", touch=False)
     assert made.observation_space.shape == (27,)
     made.close()
 
@@ -149,7 +149,7 @@ def test_bad_arguments_say_what_is_allowed(kwargs, message):
 
 def test_reward_scales_from_json_are_the_config():
     """The CLI's ``--env-kwargs`` is JSON, so a dict of term scales must mean the same as the RewardConfig."""
-    from tactile_tutorial.reward import RewardConfig
+    from tactile_tutorial.grasp.reward import RewardConfig
 
     env = TactileGraspEnv(object="sphere", reward={"hand_displacement": -5.0})
     assert env.reward_config == RewardConfig().replace(hand_displacement=-5.0)
@@ -223,7 +223,7 @@ def test_forced_pose_errors_take_effect_and_the_oracle_grasps_through_them():
     """``evaluation.evaluate_errors`` forces each ``pose_error_grid`` error at reset: trusting the estimate grasps
     the sphere at no error and misses it 30 mm off across the pads, the oracle lifts it from both, and the probe
     feels less of a sphere it closes beside."""
-    from tactile_tutorial.evaluation import evaluate_errors, pose_error_grid
+    from tactile_tutorial.learn.evaluation import evaluate_errors, pose_error_grid
 
     grid = pose_error_grid([0.0, 0.030], 1, spread=0.0)
     assert grid.shape == (2, 2, 1, 4) and np.array_equal(grid[1, :, 0, 0], [0.030, -0.030])

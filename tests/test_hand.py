@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import tactile_tutorial as tt
-from tactile_tutorial.hand import FINGER_JOINTS, FINGERS, HandConfig, hand_scene
-from tactile_tutorial.objects import OBJECT_NAMES, add_object, get_shape
+from tactile_tutorial.grasp.hand import FINGER_JOINTS, FINGERS, HandConfig, hand_scene
+from tactile_tutorial.grasp.objects import OBJECT_NAMES, add_object, get_shape
 from helpers import step_checked
 
 

@@ -1,4 +1,4 @@
-"""The per-step shortcuts of issue 12 give what the long way gives (docs/notes.md, "the same episodes with less
+"""The per-step shortcuts of issue 12 give what the long way gives (docs/lab_log.md, "the same episodes with less
 Python"): the plain-number path of ``check_number``, the finger gain written only when it changes, the shallow copy
 of a vector env's infos and the premise it rests on; the tactile read of any batch of pad images."""
 import copy
@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from tactile_tutorial.checks import check_number
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.reward import fingertips_in_contact
-from tactile_tutorial.training import ShallowInfos
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.reward import fingertips_in_contact
+from tactile_tutorial.learn.training import ShallowInfos
 
 
 @pytest.mark.parametrize("value, kwargs", [(3, {"integer": True, "low": 1}), (2.5, {"low": 0}), (0.0, {"low": 0}),
@@ -81,8 +81,8 @@ def test_each_step_returns_new_infos_so_a_shallow_copy_is_safe():
 
 
 def test_the_tactile_read_takes_any_pad_images_and_refuses_what_downsample_refuses():
-    from tactile_tutorial.sensors import TactileFeatures
-    from tactile_tutorial.tactile import downsample, transform
+    from tactile_tutorial.touch.sensors import TactileFeatures
+    from tactile_tutorial.touch.tactile import downsample, transform
 
     forces = np.random.default_rng(2).random((3, 5, 3)) * 2
     features = TactileFeatures()

@@ -6,13 +6,13 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from tactile_tutorial import training  # noqa: E402
-from tactile_tutorial.evaluation import load_policy  # noqa: E402
-from tactile_tutorial.grasp_env import TactileGraspEnv  # noqa: E402
-from tactile_tutorial.results import train_command  # noqa: E402
-from tactile_tutorial.rollout import idle_policy, rollout  # noqa: E402
-from tactile_tutorial.schedule import PHASES  # noqa: E402
-from tactile_tutorial.training import (IdlePrefixInReset, TrainConfig, applied_actions,  # noqa: E402
+from tactile_tutorial.learn import records, training  # noqa: E402
+from tactile_tutorial.learn.evaluation import load_policy  # noqa: E402
+from tactile_tutorial.grasp.env import TactileGraspEnv  # noqa: E402
+from tactile_tutorial.lab.results import train_command  # noqa: E402
+from tactile_tutorial.grasp.rollout import idle_policy, rollout  # noqa: E402
+from tactile_tutorial.grasp.schedule import PHASES  # noqa: E402
+from tactile_tutorial.learn.training import (IdlePrefixInReset, TrainConfig, applied_actions,  # noqa: E402
                                        applied_actions_policy, same_run_config)
 
 TINY = dict(total_steps=512, n_envs=2, n_steps=128, batch_size=128, n_epochs=1, checkpoint_every=512,
@@ -77,7 +77,7 @@ def test_a_folded_masked_run_trains_and_loads_as_a_plain_policy(tmp_path):
 
 def test_a_record_without_the_fields_trained_without_them():
     record = TrainConfig(fold_idle_prefix=False, mask_ignored_actions=False).to_json()
-    old = {k: v for k, v in record.items() if k not in training.LEGACY_FIELDS}
+    old = {k: v for k, v in record.items() if k not in records.LEGACY_FIELDS}
     assert TrainConfig.from_json(old) == TrainConfig.from_json(record)
     assert not TrainConfig.from_json(old).fold_idle_prefix
     assert same_run_config(old, record) and not same_run_config(old, TrainConfig().to_json())

@@ -1,8 +1,8 @@
 import numpy as np
 
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.information import RecenterController, RidgeModel, decision_point_dataset, r_squared
-from tactile_tutorial.rollout import rollout
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.learn.information import RecenterController, RidgeModel, decision_point_dataset, r_squared
+from tactile_tutorial.grasp.rollout import rollout
 
 
 def test_ridge_recovers_a_quadratic_relation():
@@ -17,7 +17,7 @@ def test_decision_point_is_the_first_recenter_step_and_targets_are_the_true_corr
     env = TactileGraspEnv(object="column")
     X, Y, names = decision_point_dataset(env, 4, seed=0)
     assert X.shape == (4, env.observation_space.shape[0]) and names == ["column"] * 4
-    from tactile_tutorial.schedule import PHASES
+    from tactile_tutorial.grasp.schedule import PHASES
 
     phase = X[:, env.observation_slices["phase"]]
     assert (phase[:, PHASES.index("recenter")] == 1).all() and (phase[:, -1] == 0).all()
@@ -48,7 +48,7 @@ def test_a_perfect_prediction_recenters_like_the_oracle():
         def predict(self, obs):
             return env.grasp_correction_to_truth()[None, :2]
 
-    from tactile_tutorial.rollout import rollout
+    from tactile_tutorial.grasp.rollout import rollout
 
     controller = RecenterController(Truth())
     assert rollout(env, controller, 0, {"pose_error": [0.025, 0.0, 0.0, 0.0]})["info"]["is_success"]

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import tactile_tutorial as tt
-from tactile_tutorial.objects import MASS, OBJECT_NAMES, add_object, get_shape
+from tactile_tutorial.grasp.objects import MASS, OBJECT_NAMES, add_object, get_shape
 from helpers import step_checked
 
 

@@ -6,17 +6,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tactile_tutorial import observation, runs
-from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.hand import HandConfig
-from tactile_tutorial.noise import PoseNoise
-from tactile_tutorial.objects import SHAPES
-from tactile_tutorial.physics import GraspPhysics
-from tactile_tutorial.reward import PAPER_CAPS, TERMS, RewardConfig, fingertips_in_contact
-from tactile_tutorial.rollout import as_policy, rollout
-from tactile_tutorial.schedule import PHASES, PhaseSchedule
-from tactile_tutorial.sensors import TactileFeatures, TaxelPad, sensor_from_dict
+from tactile_tutorial.grasp import observation
+from tactile_tutorial.learn import runs
+from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.hand import HandConfig
+from tactile_tutorial.grasp.noise import PoseNoise
+from tactile_tutorial.grasp.objects import SHAPES
+from tactile_tutorial.grasp.physics import GraspPhysics
+from tactile_tutorial.grasp.reward import PAPER_CAPS, TERMS, RewardConfig, fingertips_in_contact
+from tactile_tutorial.grasp.rollout import as_policy, rollout
+from tactile_tutorial.grasp.schedule import PHASES, PhaseSchedule
+from tactile_tutorial.touch.sensors import TactileFeatures, TaxelPad, sensor_from_dict
 
 
 @pytest.fixture(scope="module")
@@ -225,8 +226,8 @@ def test_load_runs_refuses_a_changed_checkpoint(tmp_path):
 
 # ------------------------------------------------------------------------------------------ statistics
 def test_statistics_and_curves():
-    from tactile_tutorial.learning_curves import binned, locate_phases, moving_average
-    from tactile_tutorial.statistics import fit_line, seed_permutation_test
+    from tactile_tutorial.learn.learning_curves import binned, locate_phases, moving_average
+    from tactile_tutorial.learn.statistics import fit_line, seed_permutation_test
 
     assert seed_permutation_test([0.9, 0.95, 0.92], [0.5, 0.6, 0.55]) == pytest.approx(0.05)
     assert seed_permutation_test([0.5, 0.6], [0.9, 0.95]) == 1.0
@@ -243,7 +244,7 @@ def test_statistics_and_curves():
 
 
 def test_paired_statistics():
-    from tactile_tutorial.statistics import bootstrap_interval, mcnemar
+    from tactile_tutorial.learn.statistics import bootstrap_interval, mcnemar
 
     a = np.array([[1, 1, 1, 0, 1, 1], [1, 1, 0, 1, 1, 1]])
     b = np.array([[1, 0, 1, 0, 0, 1], [1, 0, 0, 1, 0, 1]])
@@ -261,7 +262,7 @@ def test_paired_statistics():
 
 
 def test_the_shipped_runs_paired_comparison_is_mcnemar_on_their_cards():
-    from tactile_tutorial.results import paired_comparison
+    from tactile_tutorial.lab.results import paired_comparison
 
     _, cards = runs.load_runs("assets/checkpoints")
     paired = paired_comparison([c for arm in cards.values() for c in arm.values()])
@@ -273,7 +274,7 @@ def test_the_shipped_runs_paired_comparison_is_mcnemar_on_their_cards():
 
 def test_a_log_is_cut_back_by_rows_even_after_its_header_grew(tmp_path):
     """progress.csv gains columns after its first row; a resume must cut it by rows, not by its old length."""
-    from tactile_tutorial.training import ProgressCSV
+    from tactile_tutorial.learn.training import ProgressCSV
 
     log = ProgressCSV(tmp_path / "progress.csv")
     log.write({"time/total_timesteps": 256}, {})
@@ -288,7 +289,7 @@ def test_a_log_is_cut_back_by_rows_even_after_its_header_grew(tmp_path):
 
 
 def test_the_convergence_margin_agrees_with_the_criterion():
-    from tactile_tutorial.learning_curves import converged_at, convergence_margin
+    from tactile_tutorial.learn.learning_curves import converged_at, convergence_margin
 
     steps = np.arange(0, 200_000, 100)
     flat = np.where(steps < 80_000, steps / 1000.0, 80.0) + np.random.default_rng(0).normal(0, 0.5, len(steps))

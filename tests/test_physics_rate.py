@@ -10,11 +10,11 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tactile_tutorial.baselines import oracle_policy  # noqa: E402
-from tactile_tutorial.grasp_env import CONTROL_PERIOD, TactileGraspEnv, control_substeps  # noqa: E402
-from tactile_tutorial.objects import OBJECT_NAMES  # noqa: E402
-from tactile_tutorial.rollout import rollout  # noqa: E402
-from tactile_tutorial.schedule import PHASES, PhaseSchedule  # noqa: E402
+from tactile_tutorial.grasp.baselines import oracle_policy  # noqa: E402
+from tactile_tutorial.grasp.env import CONTROL_PERIOD, TactileGraspEnv, control_substeps  # noqa: E402
+from tactile_tutorial.grasp.objects import OBJECT_NAMES  # noqa: E402
+from tactile_tutorial.grasp.rollout import rollout  # noqa: E402
+from tactile_tutorial.grasp.schedule import PHASES, PhaseSchedule  # noqa: E402
 from tactile_tutorial import seeds  # noqa: E402
 
 

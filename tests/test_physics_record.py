@@ -4,12 +4,15 @@ import json
 
 import pytest
 
-from tactile_tutorial import grasp_env, sweeps
-from tactile_tutorial.evaluation import PhysicsMismatch, load_policy
-from tactile_tutorial.grasp_env import LEGACY_PHYSICS, TactileGraspEnv, physics_of, run_env_kwargs
-from tactile_tutorial.hand import HandConfig
-from tactile_tutorial.results import train_command
-from tactile_tutorial.training import TrainConfig, same_run_config, train
+from tactile_tutorial.grasp import env as grasp_env
+from tactile_tutorial.lab import sweeps
+from tactile_tutorial.learn.evaluation import PhysicsMismatch, load_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.learn.records import LEGACY_STEP, physics_step, run_env_kwargs
+from tactile_tutorial.grasp.hand import HandConfig
+from tactile_tutorial.lab.results import train_command
+from tactile_tutorial.learn.training import TrainConfig, train
+from tactile_tutorial.learn.records import same_run_config
 
 TINY = dict(total_steps=256, n_envs=2, n_steps=128, batch_size=128, n_epochs=1, checkpoint_every=256,
             n_validation=1, objects=("column",))
@@ -28,19 +31,19 @@ def test_a_config_records_the_step_its_env_arguments_resolve_to():
                                                   "frame_skip": round(grasp_env.CONTROL_PERIOD / default)}
     assert TrainConfig(env_kwargs={"hand": {"timestep": 0.005}}).to_json()["physics"] == {"timestep": 0.005,
                                                                                           "frame_skip": 8}
-    assert physics_of({"hand": {"timestep": 0.004}, "frame_skip": 3}) == {"timestep": 0.004, "frame_skip": 3}
+    assert physics_step({"hand": {"timestep": 0.004}, "frame_skip": 3}) == {"timestep": 0.004, "frame_skip": 3}
     config = TrainConfig(touch=False, seed=7, net_arch=(64, 64), env_kwargs={"hand": {"timestep": 0.004}})
     assert TrainConfig.from_json(json.loads(json.dumps(config.to_json()))) == config
 
 
 def test_a_record_without_a_physics_step_is_2_ms_and_meets_its_own_physics():
     old = legacy(TrainConfig(env_kwargs={"noise_scale": 2.0}))
-    assert LEGACY_PHYSICS == {"timestep": 0.002, "frame_skip": 20}
+    assert LEGACY_STEP == {"timestep": 0.002, "frame_skip": 20}
     env_kwargs = run_env_kwargs(old)
     assert env_kwargs == {"noise_scale": 2.0, "hand": {"timestep": 0.002}, "frame_skip": 20}
     env = TactileGraspEnv(object="column", **env_kwargs)
     assert (env.hand_config.timestep, env.frame_skip) == (0.002, 20)
-    assert physics_of(run_env_kwargs(TrainConfig(env_kwargs={"hand": {"timestep": 0.005}}).to_json())) == {
+    assert physics_step(run_env_kwargs(TrainConfig(env_kwargs={"hand": {"timestep": 0.005}}).to_json())) == {
         "timestep": 0.005, "frame_skip": 8}
 
 
@@ -59,7 +62,7 @@ def test_runs_of_another_step_are_never_the_same_run():
 
 def test_a_card_command_pins_a_step_that_is_not_the_default_any_more():
     record = {**TrainConfig().to_json(), "physics": {"timestep": 0.005, "frame_skip": 8}}
-    if physics_of({}) != record["physics"]:
+    if physics_step({}) != record["physics"]:
         assert '--env-kwargs \'{"hand": {"timestep": 0.005}, "frame_skip": 8}\'' in train_command(record, "runs/x")
     current = TrainConfig().to_json()
     assert "--env-kwargs" not in train_command(current, "runs/x") and "physics" not in train_command(current, "x")
@@ -100,10 +103,10 @@ def test_a_run_recorded_without_a_step_resumes_only_at_2_ms(tmp_path):
 
 
 def test_one_table_holds_runs_of_one_step():
-    from tactile_tutorial.results import runs_physics
+    from tactile_tutorial.lab.results import runs_step
 
     at = {ts: TrainConfig(env_kwargs={"hand": {"timestep": ts}}).to_json() for ts in (0.002, 0.004)}
-    assert runs_physics([{"config": at[0.004]}, at[0.004]]) == {"timestep": 0.004, "frame_skip": 10}
-    assert runs_physics([legacy(TrainConfig()), at[0.002]]) == LEGACY_PHYSICS      # an old record is 2 ms
+    assert runs_step([{"config": at[0.004]}, at[0.004]]) == {"timestep": 0.004, "frame_skip": 10}
+    assert runs_step([legacy(TrainConfig()), at[0.002]]) == LEGACY_STEP      # an old record is 2 ms
     with pytest.raises(ValueError, match="runs of 2 physics steps .* cannot share one table"):
-        runs_physics([at[0.002], at[0.004]])
+        runs_step([at[0.002], at[0.004]])

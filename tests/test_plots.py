@@ -5,9 +5,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from tactile_tutorial import plots  # noqa: E402
-from tactile_tutorial.reward import TERMS  # noqa: E402
-from tactile_tutorial.schedule import PhaseSchedule  # noqa: E402
+from tactile_tutorial.lab import sweep_plots  # noqa: E402
+from tactile_tutorial.show import plots  # noqa: E402
+from tactile_tutorial.grasp.reward import TERMS  # noqa: E402
+from tactile_tutorial.grasp.schedule import PhaseSchedule  # noqa: E402
 
 IMAGE = np.arange(15, dtype=float).reshape(3, 5) / 10
 
@@ -53,11 +54,11 @@ def test_episode_and_training_plots():
 
 
 def test_sweep_group_labels_name_what_varies():
-    assert plots.group_label("noise_scale=2.0") == "trained at 2.0x"
-    assert plots.group_label("tactile_stride=2") == "stride 2"
-    assert plots.group_label("tactile_stride=1, tactile_noise={dead_fraction:0.1,force_sigma:0.25}") == \
+    assert sweep_plots.group_label("noise_scale=2.0") == "trained at 2.0x"
+    assert sweep_plots.group_label("tactile_stride=2") == "stride 2"
+    assert sweep_plots.group_label("tactile_stride=1, tactile_noise={dead_fraction:0.1,force_sigma:0.25}") == \
         "stride 1, trained with noisy sensors {dead_fraction:0.1,force_sigma:0.25}"
-    assert plots.group_label("n_epochs=4") == "n_epochs=4" and plots.group_label("all") == "all runs"
+    assert sweep_plots.group_label("n_epochs=4") == "n_epochs=4" and sweep_plots.group_label("all") == "all runs"
 
 
 def test_condition_bars_draw_each_group_and_the_reference_line():
@@ -66,7 +67,7 @@ def test_condition_bars_draw_each_group_and_the_reference_line():
                "curves": {"touch": {"tactile_stride=1": {"clean": {"1.0": cell}, "dead_30": {"1.0": cell}},
                                     "tactile_stride=2": {"clean": {"1.0": cell}}}}}
     fig, ax = plt.subplots()
-    plots.condition_bars(ax, results, reference=("no touch", 0.8))
+    sweep_plots.condition_bars(ax, results, reference=("no touch", 0.8))
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert sorted(labels) == ["no touch", "stride 1", "stride 2"]
     assert [t.get_text() for t in ax.get_xticklabels()] == ["clean", "dead_30"]

@@ -110,7 +110,7 @@ def test_the_decoded_recenter_tables_in_the_readme_are_the_shipped_ones():
 
     import numpy as np
 
-    from tactile_tutorial.objects import OBJECT_NAMES
+    from tactile_tutorial.grasp.objects import OBJECT_NAMES
 
     root = Path(__file__).parents[1] / "assets" / "decoded_recenter"
     quoted = README.split("<!-- decoded-recenter -->", 1)[1].split("<!-- /decoded-recenter -->", 1)[0]

@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tactile_tutorial import checkpoints, runs
+from tactile_tutorial.learn import checkpoints, runs
 
 SCRIPT = """
 import sys
-from tactile_tutorial.training import TrainConfig, train
+from tactile_tutorial.learn.training import TrainConfig, train
 touch = sys.argv[2] == "touch"
 train(TrainConfig(touch=touch, seed=3, total_steps=2048, n_envs=2, n_steps=128, batch_size=128, n_epochs=2,
                   checkpoint_every=256, n_validation=1, objects=("column", "sphere"),
@@ -117,7 +117,7 @@ def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_pa
 
 
 def test_a_finished_or_foreign_folder_is_refused_unless_overwritten(tmp_path):
-    from tactile_tutorial.training import RunExists, TrainConfig, train
+    from tactile_tutorial.learn.training import RunExists, TrainConfig, train
 
     tiny = TrainConfig(total_steps=256, n_envs=2, n_steps=128, batch_size=128, n_epochs=1, checkpoint_every=256,
                        n_validation=1, objects=("column",))

@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 
 from tactile_tutorial import seeds
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.training import TrainConfig
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.learn.training import TrainConfig
 
 PACKAGE = Path(__file__).parents[1] / "tactile_tutorial"
 
@@ -42,7 +42,7 @@ def test_inside_and_overlaps():
 
 
 def test_the_decoder_refuses_to_be_scored_on_its_own_fitting_seeds():
-    from tactile_tutorial.information import decoder_baseline
+    from tactile_tutorial.learn.information import decoder_baseline
 
     with pytest.raises(ValueError, match="decoder_baseline: seed=2000000 is invalid: allowed: evaluation seeds "
                                          "outside the fitting range"):

@@ -9,14 +9,14 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tactile_tutorial import fidelity  # noqa: E402
-from tactile_tutorial.baselines import oracle_policy  # noqa: E402
-from tactile_tutorial.constraints import constraint_dynamics  # noqa: E402
-from tactile_tutorial.grasp_env import TactileGraspEnv  # noqa: E402
-from tactile_tutorial.objects import OBJECT_NAMES  # noqa: E402
-from tactile_tutorial.pads import TaxelPadConfig, pad_spec, taxel_cap_vertices, taxel_frames, taxel_name  # noqa: E402
-from tactile_tutorial.rollout import rollout  # noqa: E402
-from tactile_tutorial.sensors import DESIGN_VARIANTS, SENSORS, MeshTaxelPad, TaxelPad, sensor_from_dict  # noqa: E402
+from tactile_tutorial.touch import fidelity  # noqa: E402
+from tactile_tutorial.grasp.baselines import oracle_policy  # noqa: E402
+from tactile_tutorial.touch.constraints import constraint_dynamics  # noqa: E402
+from tactile_tutorial.grasp.env import TactileGraspEnv  # noqa: E402
+from tactile_tutorial.grasp.objects import OBJECT_NAMES  # noqa: E402
+from tactile_tutorial.touch.pads import TaxelPadConfig, pad_spec, taxel_cap_vertices, taxel_frames, taxel_name  # noqa: E402
+from tactile_tutorial.grasp.rollout import rollout  # noqa: E402
+from tactile_tutorial.touch.sensors import DESIGN_VARIANTS, SENSORS, MeshTaxelPad, TaxelPad, sensor_from_dict  # noqa: E402
 from tactile_tutorial import seeds  # noqa: E402
 
 PAD5 = {"rows": 5, "cols": 5, "pitch": 0.004}

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from tactile_tutorial import runs
-from tactile_tutorial.evaluation import evaluate, load_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv
+from tactile_tutorial.learn import runs
+from tactile_tutorial.learn.evaluation import evaluate, load_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
 
 SHIPPED = Path(__file__).parents[1] / "assets" / "checkpoints"
 RUNS = sorted(p.name for p in SHIPPED.glob("*_seed*") if p.is_dir())
@@ -44,7 +44,7 @@ def test_a_learned_policys_call_is_sb3s_deterministic_predict_bit_for_bit(name):
     (the no-touch arm's normalised first) it gives exactly ``predict(obs, deterministic=True)``'s actions."""
     import numpy as np
 
-    from tactile_tutorial.rollout import rollout
+    from tactile_tutorial.grasp.rollout import rollout
 
     run = SHIPPED / name
     config = json.loads((run / runs.MODEL_CARD).read_text())["config"]

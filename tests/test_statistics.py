@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from tactile_tutorial.statistics import drop_difference_interval
+from tactile_tutorial.learn.statistics import drop_difference_interval
 
 
 def test_the_drop_difference_interval_sees_which_group_loses_more():

@@ -11,8 +11,10 @@ os.environ.setdefault("TACTILE_TUTORIAL_FAST", "1")
 import tactile_tutorial  # noqa: E402, F401
 import pytest  # noqa: E402
 
-from tactile_tutorial import runs, seeds, sweeps  # noqa: E402
-from tactile_tutorial.cli import main  # noqa: E402
+from tactile_tutorial.learn import runs  # noqa: E402
+from tactile_tutorial import seeds
+from tactile_tutorial.lab import sweeps
+from tactile_tutorial.lab.cli import main  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
 TINY = ROOT / "sweeps" / "tiny.toml"
@@ -242,7 +244,7 @@ def test_a_sweep_shipped_without_checkpoints_is_tabulated_from_its_kept_outcomes
 
 
 def test_clean_sensing_at_evaluation_is_clean_for_a_run_trained_with_noisy_sensors(local_sweep, tmp_path, monkeypatch):
-    import tactile_tutorial.grasp_env as grasp_env
+    import tactile_tutorial.grasp.env as grasp_env
 
     root, _, _ = local_sweep
     run = tmp_path / "noisy"

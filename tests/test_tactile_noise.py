@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import tactile_tutorial as tt
-from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.noise import TYPICAL_TAXEL_FORCE, TactileNoise
-from tactile_tutorial.rollout import rollout
+from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.noise import TYPICAL_TAXEL_FORCE, TactileNoise
+from tactile_tutorial.grasp.rollout import rollout
 
 SCALE = 0.1
 """the log transform's force scale (N): ``TactileFeatures``' default, which the env uses."""

@@ -4,11 +4,11 @@ import json
 import numpy as np
 import pytest
 
-from tactile_tutorial.evaluation import ObservationMismatch, load_policy
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.learning_curves import converged_at
-from tactile_tutorial.statistics import compare_arms, wilson_interval
-from tactile_tutorial.training import TrainConfig, train
+from tactile_tutorial.learn.evaluation import ObservationMismatch, load_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.learn.learning_curves import converged_at
+from tactile_tutorial.learn.statistics import compare_arms, wilson_interval
+from tactile_tutorial.learn.training import TrainConfig, train
 
 TINY = dict(total_steps=512, n_envs=2, n_steps=128, batch_size=128, n_epochs=1, checkpoint_every=256,
             n_validation=1, objects=("column",))
@@ -22,7 +22,7 @@ def run(tmp_path_factory):
 
 
 def test_a_run_leaves_checkpoints_logs_and_no_temporary_files(run):
-    from tactile_tutorial import checkpoints, runs
+    from tactile_tutorial.learn import checkpoints, runs
 
     names = {p.name for p in run.iterdir()}
     assert {"checkpoints", "state.json", "episodes.csv", "progress.csv", "validation.csv"} <= names
@@ -99,7 +99,7 @@ def test_statistics():
 
 
 def test_training_envs_draw_wider_errors_than_validation_and_evaluation():
-    from tactile_tutorial.training import make_env
+    from tactile_tutorial.learn.training import make_env
 
     wide = make_env(TrainConfig(train_noise_scale=1.5))().unwrapped
     default = TactileGraspEnv().pose_noise
@@ -117,9 +117,9 @@ def test_training_envs_draw_wider_errors_than_validation_and_evaluation():
 def test_validation_gives_every_object_its_own_pose_errors(monkeypatch):
     """A seed fixes the pose error whatever the object: staggered seeds make 4 x n validation episodes hold
     4 x n different errors, so one lucky set of easy draws cannot make every object look easy at once."""
-    from tactile_tutorial.evaluation import success_rates
+    from tactile_tutorial.learn.evaluation import success_rates
     from tactile_tutorial.seeds import VALIDATION as VALIDATION_SEED, VALIDATION_STAGGER
-    from tactile_tutorial.training import validate
+    from tactile_tutorial.learn.training import validate
 
     def zero_policy(obs, env):
         return np.zeros(10, np.float32)
@@ -145,7 +145,7 @@ def test_validation_gives_every_object_its_own_pose_errors(monkeypatch):
 
 
 def test_a_run_on_normalised_observations_loads_as_a_policy_on_raw_ones(tmp_path):
-    from tactile_tutorial.evaluation import LearnedPolicy
+    from tactile_tutorial.learn.evaluation import LearnedPolicy
 
     train(TrainConfig(touch=False, seed=0, normalize_observation=True, **TINY), tmp_path, progress_bar=False)
     env = TactileGraspEnv(object="column", touch=False)
@@ -164,7 +164,7 @@ def test_loading_checks_every_file_and_never_unpickles(run, tmp_path):
     import pickle
     import shutil
 
-    from tactile_tutorial import checkpoints, runs
+    from tactile_tutorial.learn import checkpoints, runs
 
     env = TactileGraspEnv(object="column", touch=True)
     good = runs.checkpoint_dir(run, "best")
@@ -206,7 +206,7 @@ def test_loading_checks_every_file_and_never_unpickles(run, tmp_path):
 def test_converting_an_older_run_refuses_a_statistics_file_that_would_run_code(tmp_path):
     import pickle
 
-    from tactile_tutorial import checkpoints
+    from tactile_tutorial.learn import checkpoints
 
     class Payload:
         def __reduce__(self):

@@ -3,7 +3,7 @@
 The scene has five kinds of geom: a static ``table``, ``object``\\ s to grasp, ``finger`` links, ``taxel``\\ s
 and a calibration ``indenter`` (a probe that presses a pad wherever it is, passing through everything else).
 ``REQUIRED`` says which kinds must touch. The checker tests a reader's masks twice: with the bit-mask rule
-(``tactile_tutorial.contacts.affinity_allows``) for every pair of kinds, and in MuJoCo, where two geoms of
+(``tactile_tutorial.touch.contacts.affinity_allows``) for every pair of kinds, and in MuJoCo, where two geoms of
 each kind (one table) all overlap and ``mj_forward`` reports who actually touches.
 """
 from __future__ import annotations
@@ -13,8 +13,8 @@ import itertools
 import mujoco
 import numpy as np
 
-from tactile_tutorial.contacts import affinity_allows, contact_pairs, overlap_spec
 from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.touch.contacts import affinity_allows, contact_pairs, overlap_spec
 
 KINDS = ("table", "object", "finger", "taxel", "indenter")
 

@@ -5,7 +5,7 @@ import mujoco
 import numpy as np
 
 from tactile_tutorial.exercises._check import _check_cases
-from tactile_tutorial.objects import SHAPES, VOLUMES
+from tactile_tutorial.grasp.objects import SHAPES, VOLUMES
 
 GEOM_TYPES = ("sphere", "capsule", "cylinder", "ellipsoid", "box")
 

@@ -1,7 +1,7 @@
 """Checker for notebook 07's exercise (PPO training): the clipped surrogate objective.
 
-Reading a run's logs is ``tactile_tutorial.runs``; binning, seed curves, the paper's training phases and its
-convergence criterion are ``tactile_tutorial.learning_curves``.
+Reading a run's logs is ``tactile_tutorial.learn.runs``; binning, seed curves, the paper's training phases and its
+convergence criterion are ``tactile_tutorial.learn.learning_curves``.
 """
 from __future__ import annotations
 

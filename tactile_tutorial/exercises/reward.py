@@ -2,15 +2,15 @@
 notebooks) from the pad forces.
 
 The reference calls the library's own ``reward.fingertips_in_contact``; the analysis the notebook does around
-it (raw terms, re-weighting, where the policy may act) lives in ``tactile_tutorial.reward``,
-``tactile_tutorial.schedule`` and ``tactile_tutorial.rollout``.
+it (raw terms, re-weighting, where the policy may act) lives in ``tactile_tutorial.grasp.reward``,
+``tactile_tutorial.grasp.schedule`` and ``tactile_tutorial.grasp.rollout``.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from tactile_tutorial.exercises._check import _check_cases, _scalar_judgement
-from tactile_tutorial.reward import RewardConfig, fingertips_in_contact
+from tactile_tutorial.grasp.reward import RewardConfig, fingertips_in_contact
 
 CONTACT_THRESHOLD = RewardConfig().contact_threshold
 """the threshold the env uses (N)."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_tutorial.exercises._check import _check_cases
-from tactile_tutorial.fidelity import winkler_patch_radius
+from tactile_tutorial.touch.fidelity import winkler_patch_radius
 
 
 def patch_radius_reference(load: float, stiffness: float, pitch: float, radius: float) -> float:

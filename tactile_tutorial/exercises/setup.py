@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from tactile_tutorial.exercises._check import _report
-from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels
+from tactile_tutorial.touch.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels
 
 
 def total_touch_force_solution(model: mujoco.MjModel, data: mujoco.MjData) -> float:

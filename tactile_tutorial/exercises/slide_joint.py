@@ -9,8 +9,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from tactile_tutorial.constraints import constraint_dynamics, solref_to_bk
 from tactile_tutorial.exercises._check import _compare, _report
+from tactile_tutorial.touch.constraints import constraint_dynamics, solref_to_bk
 
 SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
 

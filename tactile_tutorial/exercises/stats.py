@@ -1,7 +1,7 @@
 """Checker for notebook 08's exercise (the comparative experiment): the Wilson score interval.
 
-Loading the shipped runs is ``tactile_tutorial.runs.load_runs``; recording decisions is
-``tactile_tutorial.recording.DecisionRecorder``; the tests are ``tactile_tutorial.statistics``.
+Loading the shipped runs is ``tactile_tutorial.learn.runs.load_runs``; recording decisions is
+``tactile_tutorial.grasp.recording.DecisionRecorder``; the tests are ``tactile_tutorial.learn.statistics``.
 """
 from __future__ import annotations
 
@@ -10,12 +10,12 @@ import math
 import numpy as np
 
 from tactile_tutorial.exercises._check import _report
-from tactile_tutorial.statistics import wilson_interval
+from tactile_tutorial.learn.statistics import wilson_interval
 
 
 # ------------------------------------------------------------------------------------------------ exercise
 def wilson_interval_reference(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
-    """The reference: ``tactile_tutorial.statistics.wilson_interval``."""
+    """The reference: ``tactile_tutorial.learn.statistics.wilson_interval``."""
     return wilson_interval(successes, n, z)
 
 

@@ -2,11 +2,11 @@
 from __future__ import annotations
 
 from tactile_tutorial.exercises._check import _check_cases, _scalar_judgement
-from tactile_tutorial.sweeps import crossing_level
+from tactile_tutorial.learn.statistics import crossing_level
 
 
 def crossing_reference(levels, success, target):
-    """``sweeps.crossing_level``: the first level where the curve falls to ``target`` (linear between levels)."""
+    """``statistics.crossing_level``: the first level where the curve falls to ``target`` (linear between levels)."""
     return crossing_level(levels, success, target)
 
 

@@ -7,7 +7,7 @@ read it through this module only:
       state.json              the commit point, renamed into place last: steps, wall time, the TrainConfig,
                               versions, the latest checkpoint ("checkpoint") and the best one ("best"), and
                               how long each log was at that checkpoint (a resume cuts them back to it)
-      checkpoints/step_*/     checkpoints (``tactile_tutorial.checkpoints``): only the latest and the best
+      checkpoints/step_*/     checkpoints (``tactile_tutorial.learn.checkpoints``): only the latest and the best
                               are kept; the best on validation seeds is what evaluation loads
       episodes.csv            one row per training episode: step, object, return, success, every reward term
       validation.csv          validation success per object at each checkpoint
@@ -214,7 +214,7 @@ def load_runs(checkpoints: str | Path) -> tuple[dict, dict]:
             if card["arm"] != arm or card["seed"] != seed:
                 raise ValueError(f"{card['dir']}/{MODEL_CARD} is for arm {card['arm']!r}, seed {card['seed']}, "
                                  f"not {arm!r}, seed {seed}")
-            from tactile_tutorial.checkpoints import verify
+            from tactile_tutorial.learn.checkpoints import verify
 
             verify(card["dir"] / card["checkpoint"], card["sha256"])  # raises naming the changed file
     return results, cards

@@ -70,8 +70,8 @@ TYPICAL_TAXEL_FORCE = 0.9
 """A taxel's typical reading in a grasp (N): the median nonzero taxel force over the grasp and lift phases of
 the oracle's episodes (the paper's four objects, seeds 0-24), measured at 0.893 N with::
 
-    python -c "import numpy as np; from tactile_tutorial.grasp_env import TactileGraspEnv; \\
-    from tactile_tutorial.baselines import oracle_policy; from tactile_tutorial.rollout import rollout; \\
+    python -c "import numpy as np; from tactile_tutorial.grasp.env import TactileGraspEnv; \\
+    from tactile_tutorial.grasp.baselines import oracle_policy; from tactile_tutorial.grasp.rollout import rollout; \\
     env = TactileGraspEnv(); eps = [rollout(env, oracle_policy, s, {'object': o}, record=['forces', 'phases']) \\
     for o in env.objects for s in range(25)]; f = np.concatenate([e['forces'][1:][np.isin(e['phases'], \\
     ['grasp', 'lift'])].ravel() for e in eps]); print(np.median(f[f > 0]))"

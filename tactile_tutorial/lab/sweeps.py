@@ -54,9 +54,10 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tactile_tutorial import checkpoints, grasp_env, runs, seeds, training
+from tactile_tutorial import seeds
 from tactile_tutorial.checks import check_choice, check_number, shown
-from tactile_tutorial.training import ARM_TUNING, TrainConfig
+from tactile_tutorial.learn import checkpoints, records, runs, training
+from tactile_tutorial.learn.training import ARM_TUNING, TrainConfig
 
 BACKENDS = ("local", "ray")
 SECTIONS = {"steps", "grid", "also", "env", "train", "evaluate", "name", "include"}
@@ -172,7 +173,7 @@ def expand(config: dict, name: str = "sweep") -> Sweep:
             spec.config()
             key = json.dumps(env_kwargs, sort_keys=True)
             if key not in checked:            # the env arguments too, before anything trains (once per set)
-                from tactile_tutorial.grasp_env import TactileGraspEnv
+                from tactile_tutorial.grasp.env import TactileGraspEnv
 
                 TactileGraspEnv(**env_kwargs).close()
                 checked.add(key)
@@ -206,7 +207,7 @@ def load(path: str | Path) -> Sweep:
 
 
 def _env_defaults() -> dict:
-    from tactile_tutorial.grasp_env import TactileGraspEnv
+    from tactile_tutorial.grasp.env import TactileGraspEnv
 
     defaults = {k: p.default for k, p in inspect.signature(TactileGraspEnv.__init__).parameters.items()
                 if p.default is not inspect.Parameter.empty}
@@ -215,7 +216,7 @@ def _env_defaults() -> dict:
 
 def same_config(a: dict, b: dict) -> bool:
     """Whether two runs' configs (``TrainConfig.to_json()``) train the same run: equal, each with the physics
-    step it trained at written in (``training.same_run_config``: a record without one is 2 ms), and env
+    step it trained at written in (``records.same_run_config``: a record without one is 2 ms), and env
     arguments at the env's defaults counted as absent (``{"noise_scale": 1.0}`` is ``{}``)."""
     defaults = _env_defaults()
 
@@ -223,7 +224,7 @@ def same_config(a: dict, b: dict) -> bool:
         env = {k: v for k, v in config.get("env_kwargs", {}).items() if not (k in defaults and defaults[k] == v)}
         return {**config, "env_kwargs": env}
 
-    return training.same_run_config(plain(a), plain(b))
+    return records.same_run_config(plain(a), plain(b))
 
 
 def finished_at(spec: RunSpec, run: str | Path) -> bool:
@@ -279,7 +280,7 @@ def locate(sweep: Sweep, root: str | Path) -> dict[str, Path]:
 def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None = None) -> dict:
     """Train (or resume) one run into ``root/<name>`` and write its model card (``results.training_card``; its
     command names ``command_root/<name>``, by default the folder itself); returns the summary line's numbers."""
-    from tactile_tutorial.results import training_card
+    from tactile_tutorial.lab.results import training_card
 
     run = Path(root) / spec.name
     started = time.time()
@@ -313,7 +314,7 @@ def summarize(spec: RunSpec, run: str | Path, started: float, trained: bool) -> 
 
 def results_command(spec: RunSpec, root: str | Path) -> str:
     """The ``train`` command line that trains ``spec`` into ``root/<name>`` (for its log)."""
-    from tactile_tutorial.results import train_command
+    from tactile_tutorial.lab.results import train_command
 
     return train_command(spec.config().to_json(), Path(root) / spec.name)
 
@@ -344,7 +345,7 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
     """Train every run of ``sweep`` not yet finished in ``root`` (finished ones are skipped here, before anything
     is sent anywhere); one progress line per run, "(finished before)" for those. Returns the summaries in the
     sweep's order (``"trained"``: whether this call trained the run)."""
-    from tactile_tutorial.parallel import completed
+    from tactile_tutorial.lab.parallel import completed
 
     check_choice("run: backend", backend, list(BACKENDS))
     check_number("run: jobs", jobs, low=1, integer=True)
@@ -412,8 +413,8 @@ def _evaluation_plan(sweep: Sweep) -> dict:
     if len(set(plan["noise_scales"])) != len(plan["noise_scales"]):
         raise ValueError(f"sweep {sweep.name!r}: evaluate.noise_scales={shown(sweep.evaluate['noise_scales'])} is "
                          "invalid: allowed: distinct levels (1 and 1.0 are one level)")
-    from tactile_tutorial.noise import TactileNoise
-    from tactile_tutorial.objects import OBJECT_NAMES
+    from tactile_tutorial.grasp.noise import TactileNoise
+    from tactile_tutorial.grasp.objects import OBJECT_NAMES
 
     if not isinstance(plan["conditions"], dict):
         raise ValueError(f"sweep {sweep.name!r}: evaluate.conditions={shown(plan['conditions'])} is invalid: allowed: "
@@ -447,10 +448,9 @@ def evaluate_run_at(run_dir: str, noise_scale: float, trials: int, objects: list
     """A finished run's best checkpoint on ``trials`` seeds per object from ``seeds.SWEEP`` at ``noise_scale``, with
     the tactile sensing condition ``tactile_noise`` (None: clean sensors, also for a run trained with noisy ones):
     ``{object: [outcomes]}``."""
-    from tactile_tutorial.evaluation import evaluate, load_policy
-    from tactile_tutorial.grasp_env import TactileGraspEnv
-
-    from tactile_tutorial.parallel import one_thread
+    from tactile_tutorial.grasp.env import TactileGraspEnv
+    from tactile_tutorial.lab.parallel import one_thread
+    from tactile_tutorial.learn.evaluation import evaluate, load_policy
 
     one_thread()
     run = Path(run_dir)
@@ -458,7 +458,7 @@ def evaluate_run_at(run_dir: str, noise_scale: float, trials: int, objects: list
     card = json.loads((run / runs.MODEL_CARD).read_text())
     config = state["config"]
     # the condition replaces whatever sensing the run trained with: "clean" (None) is no tactile noise at all
-    env_kwargs = {**grasp_env.run_env_kwargs(config), "noise_scale": noise_scale, "tactile_noise": tactile_noise}
+    env_kwargs = {**records.run_env_kwargs(config), "noise_scale": noise_scale, "tactile_noise": tactile_noise}
     env = TactileGraspEnv(object=list(objects), touch=config["touch"], **env_kwargs)
     model = load_policy(run / card["checkpoint"], env, expected_digest=card["sha256"])
     return evaluate(model, env, list(objects), n_trials=trials, seed=seeds.SWEEP)
@@ -477,10 +477,10 @@ def evaluate_baseline_at(kind: str, noise_scale: float, trials: int, objects: li
     """A baseline (``BASELINE_KINDS``) at ``noise_scale`` on the sweep's seeds: ``{"success": {object: k}, "n"}``
     (successes of ``trials``), and for the floor ``"probe_touched": {object: k}`` too; ``env``: the sweep's fixed
     env arguments (its ``[env]``), so the baselines play the runs' task."""
-    from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-    from tactile_tutorial.grasp_env import TactileGraspEnv
-    from tactile_tutorial.information import decoder_baseline
-    from tactile_tutorial.rollout import rollout
+    from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
+    from tactile_tutorial.grasp.env import TactileGraspEnv
+    from tactile_tutorial.grasp.rollout import rollout
+    from tactile_tutorial.learn.information import decoder_baseline
 
     check_choice("evaluate_baseline_at: kind", kind, list(BASELINE_KINDS))
     if kind.startswith("decoder"):
@@ -515,9 +515,9 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
     level, each group against the ``compare`` group, and the difference of their drops from clean sensing."""
     import numpy as np
 
-    from tactile_tutorial.objects import OBJECT_NAMES
-    from tactile_tutorial.parallel import completed
-    from tactile_tutorial.statistics import drop_difference_interval, paired_summary, wilson_interval
+    from tactile_tutorial.grasp.objects import OBJECT_NAMES
+    from tactile_tutorial.lab.parallel import completed
+    from tactile_tutorial.learn.statistics import drop_difference_interval, paired_summary, wilson_interval
 
     plan = _evaluation_plan(sweep)
     root = Path(root)
@@ -548,7 +548,7 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
                                                           conditions[label]))
                     needs[key] = s.name
     # the baselines play the sweep's [env] with its physics step written in: their kept outcomes name the step
-    played = grasp_env.run_env_kwargs({"env_kwargs": sweep.env, "physics": grasp_env.physics_of(sweep.env)})
+    played = records.run_env_kwargs({"env_kwargs": sweep.env, "physics": records.physics_step(sweep.env)})
     baseline_jobs = {_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP, played):
                      (evaluate_baseline_at, (kind, level, plan["trials"], objects, played))
                      for kind in plan["baselines"] for level in plan["noise_scales"]}
@@ -651,24 +651,6 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
     log(f"evaluated {len(done)} runs at {len(plan['noise_scales'])} levels ({len(todo)} new evaluations, "
         f"{time.time() - started:.0f} s); wrote {root / runs.RESULTS_JSON} and {runs.RESULTS_MD}")
     return results
-
-
-def crossing_level(levels, success, target: float) -> float | None:
-    """The smallest noise level at which a success curve (``success[i]`` at ``levels[i]``, levels increasing)
-    falls to ``target``: linear interpolation between the two evaluated levels it falls between, the first level
-    if the curve starts at or below ``target``, ``None`` if it never falls that low."""
-    levels, success = [float(v) for v in levels], [float(v) for v in success]
-    if len(levels) != len(success) or not levels:
-        raise ValueError(f"crossing_level: levels ({len(levels)}) and success ({len(success)}) are invalid: allowed: "
-                         "two non-empty sequences of one length")
-    if any(b <= a for a, b in zip(levels, levels[1:])):
-        raise ValueError(f"crossing_level: levels={levels} is invalid: allowed: increasing levels")
-    if success[0] <= target:
-        return levels[0]
-    for (x0, y0), (x1, y1) in zip(zip(levels, success), zip(levels[1:], success[1:])):
-        if y1 <= target:
-            return x0 + (y0 - target) / (y0 - y1) * (x1 - x0)
-    return None
 
 
 def markdown(results: dict) -> str:

@@ -23,6 +23,7 @@ import numpy as np
 
 from tactile_tutorial.checks import check_name, check_number, shown
 
+
 @dataclass(frozen=True)
 class StepState:
     """What a raw term may look at after a step (the env fills it; terms read, never write)."""
@@ -93,7 +94,7 @@ DEFINITIONS: dict[str, Term] = {t.name: t for t in (
     Term("object_orientation", "rad, angle from its start orientation", -1.0,
          lambda s: object_angle(s.physics.object_quat(), s.object_start_quat)),
     # departures: the paper's terms alone never pay for lifting, and a success that pays more than touching
-    # costs rules out the "don't touch" optimum (docs/notes.md)
+    # costs rules out the "don't touch" optimum (docs/why.md#notebook-06-reward-design)
     Term("lift", "fraction of lift_full_height the object is above its rest, in the lift phase (else 0)", 2.0,
          lambda s: min(max(s.physics.object_height(), 0.0) / s.config.lift_full_height, 1.0)
          if s.phase == "lift" else 0.0),

@@ -18,10 +18,9 @@ import numpy as np
 
 from tactile_tutorial import seeds
 from tactile_tutorial.checks import check_array, check_choice, check_flag, check_instance, check_number, shown
-from tactile_tutorial.evaluation import success_rates
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.rollout import idle_policy, rollout
-
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.rollout import idle_policy, rollout
+from tactile_tutorial.learn.evaluation import success_rates
 
 MIN_FIT = 5
 """``decoder_baseline`` fits on at least this many episodes: the knn model averages 5 neighbours, and fewer
@@ -89,7 +88,7 @@ class NearestNeighbours:
 
     The correction is a discontinuous function of the held touch (which pad touched, and whether at its
     edge), which a quadratic misses: on the column the ridge controller re-centred 88 % of grasps and this
-    one 98 % (``docs/notes.md``). The absolute estimated position is left out (``columns``): it says where
+    one 98 % (``docs/why.md#notebook-08-the-comparative-experiment``). The absolute estimated position is left out (``columns``): it says where
     the object is believed to be, nothing about the error, and would dominate the distances.
     """
 

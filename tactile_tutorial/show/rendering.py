@@ -18,7 +18,8 @@ import numpy as np
 from tactile_tutorial import _gl
 from tactile_tutorial.checks import check_instance, check_model_data, check_number
 from tactile_tutorial.checks import shown as shown_value
-from tactile_tutorial.tactile import TactileReader
+from tactile_tutorial.touch.tactile import TactileReader
+
 
 def use_bundled_ffmpeg() -> None:
     """Point mediapy at the ffmpeg binary that ``imageio-ffmpeg`` ships, unless the system has one.
@@ -138,7 +139,7 @@ def color_taxels(model: mujoco.MjModel, data: mujoco.MjData, reader: TactileRead
 
     Returns the force image it used. Only ``model.geom_rgba`` changes; the physics does not.
     """
-    from tactile_tutorial.pads import taxel_name
+    from tactile_tutorial.touch.pads import taxel_name
 
     check_model_data("color_taxels", model, data)
     check_instance("color_taxels: reader", reader, TactileReader, "a tactile_tutorial.TactileReader of this model")
@@ -168,7 +169,7 @@ def record_with_taxels(model: mujoco.MjModel, data: mujoco.MjData, reader: Tacti
     kept open for the whole clip. Returns ``(frames, images)``: the RGB frames and the ``(n_frames, rows,
     cols)`` force images shown in them. The taxels' original colours are restored afterwards.
     """
-    from tactile_tutorial.pads import taxel_name
+    from tactile_tutorial.touch.pads import taxel_name
 
     check_model_data("record_with_taxels", model, data)
     check_instance("record_with_taxels: reader", reader, TactileReader, "a tactile_tutorial.TactileReader")

@@ -7,21 +7,19 @@ sensor design and its features), ``observation`` (the named slices) and ``reward
 """
 from __future__ import annotations
 
-import dataclasses
-
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from tactile_tutorial import observation
 from tactile_tutorial.checks import check_flag, check_number, check_vector, shown
-from tactile_tutorial.hand import HandConfig
-from tactile_tutorial.noise import PoseNoise, TactileNoise, TactileNoiseEpisode
-from tactile_tutorial.objects import SHAPES, object_names
-from tactile_tutorial.physics import CLOSED_FINGERS, EASED_FINGERS, GraspPhysics
-from tactile_tutorial.reward import RewardConfig, StepState, fingertips_in_contact, raw_terms
-from tactile_tutorial.schedule import PhaseSchedule
-from tactile_tutorial.sensors import TactileFeatures
+from tactile_tutorial.grasp import observation
+from tactile_tutorial.grasp.hand import HandConfig
+from tactile_tutorial.grasp.noise import PoseNoise, TactileNoise, TactileNoiseEpisode
+from tactile_tutorial.grasp.objects import SHAPES, object_names
+from tactile_tutorial.grasp.physics import CLOSED_FINGERS, EASED_FINGERS, GraspPhysics
+from tactile_tutorial.grasp.reward import RewardConfig, StepState, fingertips_in_contact, raw_terms
+from tactile_tutorial.grasp.schedule import PhaseSchedule
+from tactile_tutorial.touch.sensors import TactileFeatures
 
 TOUCH_ONLY = observation.TOUCH_ONLY
 FALLING_SPEED = 0.2
@@ -52,43 +50,11 @@ def control_substeps(timestep: float, frame_skip: int | None = None) -> int:
     return substeps
 
 
-LEGACY_PHYSICS = {"timestep": 0.002, "frame_skip": 20}
-"""the physics step of a run recorded before runs recorded theirs (no ``"physics"`` in its config): 2 ms x 20
-substeps, the only default there was until then (every run shipped in ``assets/sweeps``)."""
-
-
-def physics_of(env_kwargs: dict) -> dict:
-    """``{"timestep": s, "frame_skip": n}``: the physics step and substeps per control step that these env
-    arguments give at this version's defaults (``HandConfig.timestep``, ``control_substeps``)."""
-    hand = env_kwargs.get("hand")
-    hand = HandConfig() if hand is None else HandConfig.from_dict(hand)
-    return {"timestep": float(hand.timestep), "frame_skip": control_substeps(hand.timestep, env_kwargs.get("frame_skip"))}
-
-
-def recorded_physics(config: dict) -> dict:
-    """The physics step a recorded config (``TrainConfig.to_json``, e.g. ``state.json``'s) trained at:
-    its ``"physics"``, or ``LEGACY_PHYSICS`` for a record written before runs kept it."""
-    return dict(config.get("physics") or LEGACY_PHYSICS)
-
-
-def run_env_kwargs(config: dict) -> dict:
-    """The env arguments that rebuild a recorded run's env (its config from ``state.json``, a model card or a
-    checkpoint): its own, with the physics step it trained at written in (``hand.timestep``, ``frame_skip``),
-    so that a run meets its own physics whatever this version's default step is."""
-    physics = recorded_physics(config)
-    env = dict(config.get("env_kwargs", {}))
-    hand = env.get("hand")
-    env["hand"] = (dataclasses.replace(hand, timestep=physics["timestep"]) if isinstance(hand, HandConfig)
-                   else {**(hand or {}), "timestep": physics["timestep"]})
-    env["frame_skip"] = physics["frame_skip"]
-    return env
-
-
 class TactileGraspEnv(gym.Env):
     """Grasp and lift an object with a tactile hand, from a wrong estimate of its pose.
 
     ## Description
-    The hand (``tactile_tutorial.hand``: after the Robotiq 3-Finger Gripper, a tactile sensor on each
+    The hand (``tactile_tutorial.grasp.hand``: after the Robotiq 3-Finger Gripper, a tactile sensor on each
     fingertip, by default a 3x5 taxel pad) starts at the grasp pose *planned from a noisy estimate* of the
     object's pose, fingers open. Each episode follows a fixed schedule of phases (``env.schedule``, a
     ``PhaseSchedule``); a default motion does the grasp, and the policy's actions are corrections on top:
@@ -101,7 +67,7 @@ class TactileGraspEnv(gym.Env):
     | grasp | ``grasp_steps`` | fingers close at full gain | correct the hand and the fingers |
     | lift | ``lift_steps`` | the hand rises by ``lift_height`` | correct the fingers |
 
-    Why (measured, ``docs/notes.md``): proprioception reveals the pose error along the closing axis (y),
+    Why (measured, ``docs/why.md#notebook-05-the-hand-and-the-objects``): proprioception reveals the pose error along the closing axis (y),
     where the grasp self-centres; the error *across* the pads (x) shows in the joints as a difference of a
     few hundredths of a radian between the two fingers on one side, and directly in the taxels. The gentle
     probe touches without shoving; holding its readings lets a memoryless policy act on them once the
@@ -125,7 +91,7 @@ class TactileGraspEnv(gym.Env):
     into the table, which pinned the hand by friction and filled the touch readings with the table.
 
     ## Observation Space
-    ``Box(-inf, inf, (size,), float32)``, the slices of ``tactile_tutorial.observation.SLICES`` in order
+    ``Box(-inf, inf, (size,), float32)``, the slices of ``tactile_tutorial.grasp.observation.SLICES`` in order
     (``env.observation_slices`` names their positions):
 
     {observation_table}
@@ -145,7 +111,7 @@ class TactileGraspEnv(gym.Env):
     ## Rewards
     The paper's ``R_grasp = beta T - gamma |G_diff[:3]| - |G_diff[7:]| - D_diff - O_diff``, as raw terms
     (``reward.DEFINITIONS``, computed once per step; ``plan`` is the pose the hand heads for next) times the
-    scales of one ``RewardConfig`` keyed by term name (``tactile_tutorial.reward``); ``info["raw_terms"]``
+    scales of one ``RewardConfig`` keyed by term name (``tactile_tutorial.grasp.reward``); ``info["raw_terms"]``
     holds the raw terms, ``info["reward_terms"]`` the scaled ones, which sum to the reward. ``contact`` (beta
     T), ``hand_displacement``, ``finger_deviation``, ``object_position`` and ``object_orientation`` (capped)
     are the paper's; ``lift`` and ``success`` are named departures.
@@ -442,7 +408,7 @@ class TactileGraspEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        from tactile_tutorial.rendering import color_taxels, make_renderer
+        from tactile_tutorial.show.rendering import color_taxels, make_renderer
 
         for reader in self.physics.readers:
             if reader.taxels is not None:          # a design with taxel geoms to colour

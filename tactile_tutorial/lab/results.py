@@ -18,14 +18,16 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_tutorial import checkpoints, grasp_env, runs, seeds
-from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
-from tactile_tutorial.evaluation import PAPER_TABLE, evaluate_many, load_policy, success_rates, success_table
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.information import decoder_baseline
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.statistics import bootstrap_interval, compare_arms, paired_summary, wilson_interval
-from tactile_tutorial.training import TrainConfig, completed
+from tactile_tutorial import seeds
+from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.learn import checkpoints, records, runs
+from tactile_tutorial.learn.evaluation import PAPER_TABLE, evaluate_many, load_policy, success_rates, success_table
+from tactile_tutorial.learn.information import decoder_baseline
+from tactile_tutorial.learn.records import with_legacy_fields
+from tactile_tutorial.learn.statistics import bootstrap_interval, compare_arms, paired_summary, wilson_interval
+from tactile_tutorial.learn.training import TrainConfig
 
 SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
 """TrainConfig fields the train command sets with its own flags, not through --train-kwargs."""
@@ -33,13 +35,13 @@ SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
 
 def train_command(config: dict, out) -> str:
     """The ``train`` command line that reproduces a run from its saved config (for its model card)."""
-    defaults, config = TrainConfig().to_json(), completed(config)   # a field the run predates: as it trained
+    defaults, config = TrainConfig().to_json(), with_legacy_fields(config)   # a field the run predates: as it trained
     changed = {k: v for k, v in config.items() if k not in SET_BY_FLAGS and k != "physics" and v != defaults.get(k)}
     command = (f"python -m tactile_tutorial train --touch {'on' if config['touch'] else 'off'} "
                f"--seed {config['seed']} --steps {config['total_steps']} --out {out}")
     env_kwargs = config.get("env_kwargs", {})
-    if grasp_env.physics_of(env_kwargs) != grasp_env.recorded_physics(config):
-        env_kwargs = grasp_env.run_env_kwargs(config)   # trained at a step that is no longer the default: pin it
+    if records.physics_step(env_kwargs) != records.recorded_step(config):
+        env_kwargs = records.run_env_kwargs(config)   # trained at a step that is no longer the default: pin it
     if env_kwargs:
         command += f" --env-kwargs {shlex.quote(json.dumps(env_kwargs))}"
     if changed:
@@ -118,10 +120,10 @@ def scoring_tasks(run_dirs: list[Path], trials: int, objects=OBJECT_NAMES, test_
                                        **{split: {} for split in splits}})
 
     for run, card in zip(run_dirs, cards):
-        g = group(card["config"]["touch"], grasp_env.run_env_kwargs(card["config"]))
+        g = group(card["config"]["touch"], records.run_env_kwargs(card["config"]))
         for split in run_splits:
             g[split][str(run)] = (str(run / card["checkpoint"]), card["sha256"])
-    step = {} if physics is None else grasp_env.run_env_kwargs({"physics": physics})
+    step = {} if physics is None else records.run_env_kwargs({"physics": physics})
     for split, labels in scripted.items():
         for label in labels:
             group(True, step)[split][label] = ("scripted", BASELINES[label])
@@ -174,12 +176,12 @@ nearest-neighbour decoding of that arm's observation; a baseline, not a bound)."
 def baseline_row(label: str, trials: int, first_seed: int = seeds.EVALUATION, n_fit: int = 600,
                  physics: dict | None = None) -> dict[str, float]:
     """Success per object of the baseline ``label`` (a key of ``BASELINES``) on ``trials`` seeds per object, at
-    the physics step ``physics`` (``{"timestep", "frame_skip"}``, the runs' ``grasp_env.recorded_physics``;
+    the physics step ``physics`` (``{"timestep", "frame_skip"}``, the runs' ``records.recorded_step``;
     None: this version's default)."""
     if label not in BASELINES:
         raise ValueError(f"baseline_row: label={label!r} is invalid: allowed: one of {list(BASELINES)}")
     kind = BASELINES[label]
-    step = {} if physics is None else grasp_env.run_env_kwargs({"physics": physics})
+    step = {} if physics is None else records.run_env_kwargs({"physics": physics})
     if kind.startswith("decoder"):
         return decoder_baseline(kind == "decoder_touch", n_fit=n_fit, n_eval=trials, seed=first_seed,
                                 object=list(OBJECT_NAMES), **step)["success"]
@@ -247,12 +249,12 @@ def paired_sentence(pr: dict) -> str:
             f"{100 * pr['difference'][1]:+.1f} points.")
 
 
-def runs_physics(cards_or_configs: list[dict]) -> dict:
+def runs_step(cards_or_configs: list[dict]) -> dict:
     """The one physics step a set of runs trained at (their model cards' or states' ``config``, through
-    ``grasp_env.recorded_physics``); raises ``ValueError`` naming the steps if they differ: runs of two steps
+    ``records.recorded_step``); raises ``ValueError`` naming the steps if they differ: runs of two steps
     are two experiments, not one table."""
     configs = [c.get("config", c) for c in cards_or_configs]
-    steps = {json.dumps(grasp_env.recorded_physics(c), sort_keys=True) for c in configs}
+    steps = {json.dumps(records.recorded_step(c), sort_keys=True) for c in configs}
     if len(steps) != 1:
         raise ValueError(f"runs of {len(steps)} physics steps ({', '.join(sorted(steps))}) cannot share one table: "
                          "allowed: runs of one step in a folder (each run's state.json records its own)")
@@ -263,8 +265,8 @@ def write_results(out: Path, cards: list[dict], baselines: dict, train_time, eva
                   test_baselines: dict | None = None) -> dict:
     """The comparison tables across seeds, beside the paper's and the baselines, as JSON and Markdown: the
     paper-style table, and the test table when every card has a ``test`` evaluation. Every card must share one
-    physics step (``runs_physics``); the baselines were played at it."""
-    physics = runs_physics(cards)
+    physics step (``runs_step``); the baselines were played at it."""
+    physics = runs_step(cards)
     results = {"arms": {}, "paper": PAPER_TABLE, "baselines": baselines, "physics": physics,
                "train_time_s": None if train_time is None else round(train_time),
                "eval_time_s": round(eval_time), "total_time_s": round(total_time),

@@ -4,7 +4,7 @@
 - ``oracle_policy``: knows the true pose error and uses the recenter window to move the hand onto the true
   pose before the full grasp. It is what perfect information is worth with this hand and schedule.
 
-Both follow the policy protocol of ``tactile_tutorial.rollout``: ``policy(obs, env) -> action``; score them with
+Both follow the policy protocol of ``tactile_tutorial.grasp.rollout``: ``policy(obs, env) -> action``; score them with
 ``evaluation.success_rates``.
 """
 from __future__ import annotations

@@ -36,7 +36,7 @@ import mujoco
 import numpy as np
 
 from tactile_tutorial.checks import check_array, check_flag, check_model_data, check_number
-from tactile_tutorial.pads import check_solimp, check_solref, check_timestep
+from tactile_tutorial.touch.pads import check_solimp, check_solref, check_timestep
 
 
 def impedance(r, solimp) -> np.ndarray:

@@ -15,7 +15,7 @@ from typing import Callable
 
 import numpy as np
 
-from tactile_tutorial.schedule import PHASES
+from tactile_tutorial.grasp.schedule import PHASES
 
 
 @dataclass(frozen=True)

@@ -16,16 +16,17 @@ import time
 
 import numpy as np
 
-from tactile_tutorial import fidelity, seeds
-from tactile_tutorial.baselines import oracle_policy, planned_pose_policy
+from tactile_tutorial import seeds
 from tactile_tutorial.checks import check_number
-from tactile_tutorial.evaluation import success_rates
-from tactile_tutorial.grasp_env import TactileGraspEnv
-from tactile_tutorial.hand import HandConfig, hand_scene
-from tactile_tutorial.information import decoder_baseline
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.rollout import rollout
-from tactile_tutorial.sensors import sensor_from_dict
+from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.hand import HandConfig, hand_scene
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.grasp.rollout import rollout
+from tactile_tutorial.learn.evaluation import success_rates
+from tactile_tutorial.learn.information import decoder_baseline
+from tactile_tutorial.touch import fidelity
+from tactile_tutorial.touch.sensors import sensor_from_dict
 
 LOADS = (0.5, 1.0, 2.0, 5.0)
 """the rig's loads (N)."""

@@ -14,7 +14,7 @@ import numpy as np
 
 from tactile_tutorial.checks import (check_array, check_choice, check_instance, check_name, check_number, check_rng,
                                      shown)
-from tactile_tutorial.pads import force_sensor_name, touch_sensor_name
+from tactile_tutorial.touch.pads import force_sensor_name, touch_sensor_name
 
 TRANSFORMS = ("raw", "binary", "log")
 
@@ -91,7 +91,7 @@ def _readout(model: mujoco.MjModel, pad: str) -> tuple[str, object]:
 
 
 def pad_names(model: mujoco.MjModel) -> list[str]:
-    """Names of all pads built by ``tactile_tutorial.pads`` in a compiled model."""
+    """Names of all pads built by ``tactile_tutorial.touch.pads`` in a compiled model."""
     names = []
     for sid in range(model.nsensor):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SENSOR, sid) or ""

@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from tactile_tutorial.checks import check_instance, check_number
-from tactile_tutorial.recording import EpisodeRecorder
+from tactile_tutorial.grasp.recording import EpisodeRecorder
 
 Policy = Callable[[np.ndarray, object], np.ndarray]
 

@@ -17,7 +17,7 @@ per core; finished runs are kept, interrupted ones resumed), evaluates each best
 checkpoint on 100 seeded trials per object (the paper-style table) and on 500 per object of the test seeds
 (``seeds.TEST``, never tuned on), writes a model card beside each checkpoint, and writes the comparison
 tables (``results.json``, ``results.md``) into ``--out``. ``sweep`` trains and evaluates any grid of runs
-(``tactile_tutorial.sweeps``).
+(``tactile_tutorial.lab.sweeps``).
 """
 from __future__ import annotations
 
@@ -32,14 +32,15 @@ import time
 import typing
 from pathlib import Path
 
-from tactile_tutorial import grasp_env, runs, seeds, training
+from tactile_tutorial import seeds
 from tactile_tutorial.extras import MissingExtra
-from tactile_tutorial.information import MIN_FIT
-from tactile_tutorial.parallel import map_tasks, one_thread
-from tactile_tutorial.objects import OBJECT_NAMES
-from tactile_tutorial.results import (BASELINES, SET_BY_FLAGS, TEST_BASELINES, baseline_row, scoring_tasks,
-                                      runs_physics, write_results)
-from tactile_tutorial.training import TrainConfig
+from tactile_tutorial.grasp.objects import OBJECT_NAMES
+from tactile_tutorial.lab.parallel import map_tasks, one_thread
+from tactile_tutorial.lab.results import (BASELINES, SET_BY_FLAGS, TEST_BASELINES, baseline_row, runs_step,
+                                          scoring_tasks, write_results)
+from tactile_tutorial.learn import records, runs, training
+from tactile_tutorial.learn.information import MIN_FIT
+from tactile_tutorial.learn.training import TrainConfig
 
 PROG = "python -m tactile_tutorial"
 
@@ -302,7 +303,7 @@ _ENV_SET_BY_FLAGS = {"object": "--objects", "touch": "--touch"}
 
 
 def _check_env_kwargs(env_kwargs: dict) -> None:
-    from tactile_tutorial.grasp_env import TactileGraspEnv
+    from tactile_tutorial.grasp.env import TactileGraspEnv
 
     for key, option in _ENV_SET_BY_FLAGS.items():
         if key in env_kwargs:
@@ -317,7 +318,7 @@ def _check_env_kwargs(env_kwargs: dict) -> None:
 
 def _check_env(config: TrainConfig) -> None:
     """Build the run's env once, so that a bad env argument fails now, named, not in the first rollout."""
-    from tactile_tutorial.grasp_env import TactileGraspEnv
+    from tactile_tutorial.grasp.env import TactileGraspEnv
 
     try:
         env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **config.env_kwargs)
@@ -350,8 +351,8 @@ def cmd_convert(args) -> None:
 
 
 def cmd_evaluate(args) -> None:
-    from tactile_tutorial.evaluation import evaluate, load_policy, success_table
-    from tactile_tutorial.grasp_env import TactileGraspEnv
+    from tactile_tutorial.grasp.env import TactileGraspEnv
+    from tactile_tutorial.learn.evaluation import evaluate, load_policy, success_table
 
     checkpoint = runs.resolve_checkpoint(args.checkpoint)  # a run folder: its best checkpoint
     if not checkpoint.exists():
@@ -371,7 +372,7 @@ def cmd_evaluate(args) -> None:
         _fail(f"--touch {'on' if args.touch else 'off'} disagrees with {run_dir / runs.STATE}, whose run "
               f"was trained with touch {'on' if config['touch'] else 'off'}")
     # the run's own env arguments (an ablation's phases, pads or rewards), so the checkpoint meets its own task
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **grasp_env.run_env_kwargs(config))
+    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **records.run_env_kwargs(config))
     card_path = run_dir / runs.MODEL_CARD  # a model card names the digest its checkpoint was evaluated with
     card = json.loads(card_path.read_text()) if card_path.exists() else {}
     expected = card.get("sha256") if run_dir / card.get("checkpoint", "") == checkpoint else None
@@ -389,7 +390,7 @@ REPRODUCE_TEST_TRIALS = 500  # test-seed trials per object that reproduce scores
 def cmd_reproduce(args) -> None:
     """The shipped experiment as a sweep over its own grid (both arms x ``--seeds``, ``sweeps.run`` on the local
     backend), then ``results``. Finished runs are kept (``--overwrite`` retrains them), interrupted ones resume."""
-    from tactile_tutorial import sweeps
+    from tactile_tutorial.lab import sweeps
 
     duplicates = sorted({s for s in args.seeds if args.seeds.count(s) > 1})
     if duplicates:
@@ -450,9 +451,9 @@ def cmd_results(args) -> None:
 
 
 def _one_step(out: Path, cards_or_configs: list[dict]) -> dict:
-    """The one physics step the runs in ``out`` trained at (``results.runs_physics``), or exit naming the folder."""
+    """The one physics step the runs in ``out`` trained at (``results.runs_step``), or exit naming the folder."""
     try:
-        return runs_physics(cards_or_configs)
+        return runs_step(cards_or_configs)
     except ValueError as exc:
         _fail(f"--out {out}: {exc}")
 
@@ -466,17 +467,17 @@ def _previous_test_baselines(out: Path, cards: list[dict]) -> dict | None:
     same = [(c["test"]["seeds"], c["test"]["trials_per_object"]) for c in cards if "test" in c]
     # the step its baselines played (a results.json without "physics" is as old as the 2 ms runs)
     if previous.get("baselines") and same and set(same) == {(previous["seeds"], previous["trials_per_object"])} \
-            and grasp_env.recorded_physics(before) == runs_physics(cards):
+            and records.recorded_step(before) == runs_step(cards):
         return previous["baselines"]
     return None
 
 
 SWEEP_FIGURE = "results.png"
-"""The figure ``sweep --evaluate`` draws for a sweep over noise levels (``plots.where_touch_pays``)."""
+"""The figure ``sweep --evaluate`` draws for a sweep over noise levels (``sweep_plots.where_touch_pays``)."""
 
 
 def write_sweep_figure(results: dict, path: Path) -> None:
-    """``plots.where_touch_pays`` for a sweep's results, written atomically (a temporary file renamed)."""
+    """``sweep_plots.where_touch_pays`` for a sweep's results, written atomically (a temporary file renamed)."""
     import os
 
     import matplotlib
@@ -484,7 +485,7 @@ def write_sweep_figure(results: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from tactile_tutorial.plots import where_touch_pays
+    from tactile_tutorial.lab.sweep_plots import where_touch_pays
 
     fig = where_touch_pays(results, title=f"Sweep {results['sweep']}: {len(results['runs'])} runs, "
                                           f"{results['trials_per_object']} trials per object and level")
@@ -495,7 +496,7 @@ def write_sweep_figure(results: dict, path: Path) -> None:
 
 
 def cmd_sweep(args) -> None:
-    from tactile_tutorial import sweeps
+    from tactile_tutorial.lab import sweeps
 
     sweep = sweeps.load(args.file)
     out = Path(args.out) if args.out else Path("assets") / "sweeps" / Path(args.file).stem
@@ -516,7 +517,7 @@ def tabulate(out: Path) -> None:
     previous, cards = runs.load_runs(out)
     cards = [c for arm in cards.values() for c in arm.values()]
     physics = _one_step(out, cards)
-    played = grasp_env.recorded_physics(previous)   # the baselines' step (absent: as old as the 2 ms runs)
+    played = records.recorded_step(previous)   # the baselines' step (absent: as old as the 2 ms runs)
     if played != physics:
         _fail(f"--out {out}: its baselines were played at {played}, its runs trained at {physics}: run `results` "
               "(without --tabulate) to play the baselines again")

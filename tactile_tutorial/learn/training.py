@@ -1,7 +1,7 @@
 """PPO with and without touch (stable-baselines3), sized for a 2-core laptop CPU.
 
 ``train(TrainConfig(touch=True, seed=0), "runs/touch_seed0")`` trains one arm into a run folder (its layout:
-``tactile_tutorial.runs``), resuming from its latest checkpoint after an interruption, and keeps the
+``tactile_tutorial.learn.runs``), resuming from its latest checkpoint after an interruption, and keeps the
 checkpoint with the best success on *validation* seeds, which are disjoint from the evaluation seeds.
 
 Every hyper-parameter is a ``TrainConfig`` field with the reason for its value.
@@ -11,25 +11,27 @@ from __future__ import annotations
 import csv
 import dataclasses
 import inspect
-from collections import deque
 import json
 import os
 import platform
 import time
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
-from tactile_tutorial import runs, seeds
-from tactile_tutorial.evaluation import LearnedPolicy, success_rates
-from tactile_tutorial.extras import require
-from tactile_tutorial.grasp_env import TactileGraspEnv, physics_of, recorded_physics, run_env_kwargs
+from tactile_tutorial import seeds
 from tactile_tutorial.checks import check_number
-from tactile_tutorial.objects import PAPER_OBJECTS, object_names
-from tactile_tutorial.rollout import idle_policy, rollout
-
+from tactile_tutorial.extras import require
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.objects import PAPER_OBJECTS, object_names
+from tactile_tutorial.grasp.rollout import idle_policy, rollout
+from tactile_tutorial.learn import runs
+from tactile_tutorial.learn.evaluation import LearnedPolicy, success_rates
+from tactile_tutorial.learn.records import (physics_step, recorded_step, run_env_kwargs, same_run_config,
+                                            with_legacy_fields)
 
 
 @dataclass(frozen=True)
@@ -43,7 +45,7 @@ class TrainConfig:
     episodes, as many as 188k steps of whole 36-step episodes. With the fold and the mask, touch seed 0 reached
     98.8 % pooled on ``seeds.SWEEP`` at 128k (the recipe before them: 99.1 % at 250k steps, 97.6 % at 150k), and
     no touch 96.5 % (96.9 %); at 120k both arms' three seeds read as the 250k runs did on seeds 0-99, and a run
-    took 4.9-5.2 minutes here, two side by side, by `reproduce` (docs/notes.md)."""
+    took 4.9-5.2 minutes here, two side by side, by `reproduce` (docs/why.md#notebook-07-ppo-training)."""
     objects: tuple[str, ...] = PAPER_OBJECTS
     """objects sampled per episode during training."""
     n_envs: int = 8
@@ -84,7 +86,7 @@ class TrainConfig:
     multiplied into any the env arguments give; validation and evaluation do not): at 1.0 errors beyond 2
     sigma are 5 % of the episodes, and the policies re-centred only ~60 % of them (every sphere failure of the
     touch arm); at 1.5 (with the held finger joints) touch seed 0 went from 91 % to 97 % on the sphere, and no
-    touch from 39 % to 49 % on the column (docs/notes.md)."""
+    touch from 39 % to 49 % on the column (docs/why.md#notebook-07-ppo-training)."""
     normalize_observation: bool = False
     """VecNormalize on observations too (running mean and std, saved beside each checkpoint)."""
     fold_idle_prefix: bool = True
@@ -94,7 +96,7 @@ class TrainConfig:
     nothing; the episodes are the same. The prefix's reward does not depend on the policy and is left out of the
     training returns (``episodes.csv``). Validation and evaluation play whole episodes. Measured, it is neutral:
     the same episodes per second (``benchmarks/recipe_speed.py``: the prefix's physics still runs, and what it
-    saves is a few per cent) and the same success at the same episodes as the mask alone (docs/notes.md); the
+    saves is a few per cent) and the same success at the same episodes as the mask alone (docs/why.md#notebook-07-ppo-training); the
     shipped runs were trained with it. Runs recorded before the field existed trained without it
     (``LEGACY_FIELDS``)."""
     mask_ignored_actions: bool = True
@@ -103,7 +105,7 @@ class TrainConfig:
     ``AppliedActionsPolicy``). The entries it ignores only add noise to the policy gradient (an advantage times
     the score of an action entry that changed nothing). The actions the policy takes are the same (its mean, when
     evaluated). Touch seed 0 on ``seeds.SWEEP``, unmasked against masked: 97.6 against 98.2 % at 150k steps;
-    masked at 200k 98.9 %, the shipped unmasked 250k run 99.1 % (docs/notes.md)."""
+    masked at 200k 98.9 %, the shipped unmasked 250k run 99.1 % (docs/why.md#notebook-07-ppo-training)."""
 
     def __post_init__(self):
         for name in ("total_steps", "n_envs", "n_steps", "batch_size", "n_epochs", "checkpoint_every"):
@@ -148,45 +150,23 @@ class TrainConfig:
 
     def to_json(self) -> dict:
         """The config as a run records it (``state.json``, the model card, every checkpoint): the fields, plus
-        ``"physics"``, the physics step its env arguments resolve to (``physics_of``), so that the record still
+        ``"physics"``, the physics step its env arguments resolve to (``physics_step``), so that the record still
         says what the run trained at after a default changes."""
         fields = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
-        return {**fields, "physics": physics_of(self.env_kwargs)}
+        return {**fields, "physics": physics_step(self.env_kwargs)}
 
     @classmethod
     def from_json(cls, record: dict) -> "TrainConfig":
         """The config a run recorded (``to_json``); its ``"physics"`` is derived, not a field, and is dropped:
         build the run's env with ``run_env_kwargs(record)``, which keeps it. A field the record lacks (it was
         written before the field existed) takes its ``LEGACY_FIELDS`` value, not today's default."""
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in completed(record).items()
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in with_legacy_fields(record).items()
                       if k != "physics"})
-
-
-LEGACY_FIELDS = {"fold_idle_prefix": False, "mask_ignored_actions": False}
-"""fields added after runs were recorded without them, with the value those runs trained with (a run's record
-lacks a field it predates): read a record through ``completed``."""
-
-
-def completed(record: dict) -> dict:
-    """A recorded config (``TrainConfig.to_json``) with every field it predates filled in as it trained
-    (``LEGACY_FIELDS``)."""
-    return {**LEGACY_FIELDS, **record}
-
-
-def same_run_config(a: dict, b: dict, ignore=()) -> bool:
-    """Whether two recorded configs (``TrainConfig.to_json``) train the same run: equal field by field (but
-    ``ignore``), their env arguments compared with the physics step each trained at written in
-    (``run_env_kwargs``): a record without ``"physics"`` is 2 ms x 20 (``LEGACY_PHYSICS``)."""
-    def plain(config: dict) -> dict:
-        return {**{k: v for k, v in completed(config).items() if k not in ignore and k != "physics"},
-                "env_kwargs": run_env_kwargs(config)}
-
-    return plain(a) == plain(b)
 
 
 ARM_TUNING: dict[bool, dict] = {True: {}, False: {"normalize_observation": True}}
 """each arm's own changes to ``TrainConfig`` (``reproduce`` trains with them), chosen on validation seeds
-(``docs/notes.md``); both arms share everything else. The no-touch arm reads the pose error from finger
+(``docs/why.md#notebook-08-the-comparative-experiment``); both arms share everything else. The no-touch arm reads the pose error from finger
 joint angles that vary by a few hundredths of a radian: with its observation normalised, its seed-0
 validation success at 100k steps rose from 0.66 to 0.97, and its success on seeds 0-99 from 47/98/82/46/99 %
 to 90/99/93/94/100 % (3 seeds, at the 2 ms step of then; the 4 ms runs shipped since: 89/99/94/87/100 %). The touch arm's taxel features are of order one; it reaches 96-100 % without."""
@@ -211,7 +191,7 @@ def make_env(config: TrainConfig, index: int = 0):
 class ShallowInfos(list):
     """A ``DummyVecEnv``'s info buffer whose deep copy is a shallow one. SB3 deep-copies the buffer after every
     vector step, to protect infos the env might reuse; ``TactileGraspEnv.step`` builds new dicts and arrays every
-    step, so there is nothing to protect, and the copy cost about 2 % of a run (docs/notes.md). The infos, and so
+    step, so there is nothing to protect, and the copy cost about 2 % of a run (docs/lab_log.md#issue-12-the-same-episodes-with-less-python-where-the-physics-goes-per-object-the-floor-is-the-hosts). The infos, and so
     the run, are the same."""
 
     def __deepcopy__(self, memo):
@@ -278,7 +258,7 @@ _APPLIED_ACTIONS_POLICY = None
 
 def applied_actions(env: TactileGraspEnv) -> dict:
     """``AppliedActionsPolicy``'s ``phase`` and ``applied`` for ``env``'s observation and schedule."""
-    from tactile_tutorial.schedule import PHASES
+    from tactile_tutorial.grasp.schedule import PHASES
 
     where = env.observation_spec.positions["phase"]
     ones = np.ones((len(PHASES), env.action_space.shape[0]))
@@ -384,7 +364,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     at any instant leaves the previous consistent state. A folder holding a run that cannot be resumed (a
     finished or shipped one) is refused unless ``overwrite``.
     """
-    from tactile_tutorial import checkpoints
+    from tactile_tutorial.learn import checkpoints
 
     torch = require("torch", purpose="training PPO")
     sb3 = require("stable_baselines3", purpose="training PPO")
@@ -400,7 +380,7 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     out.mkdir(parents=True, exist_ok=True)
     if saved is not None and not same_run_config(saved["config"], config.to_json(), ignore=("total_steps",)):
         asked = config.to_json()                       # it records its physics; an old record is 2 ms
-        before = {**saved["config"], "physics": recorded_physics(saved["config"])}
+        before = {**saved["config"], "physics": recorded_step(saved["config"])}
         differ = {k: (before.get(k), asked.get(k)) for k in sorted(set(asked) | set(before))
                   if k != "total_steps" and before.get(k) != asked.get(k)}
         raise ValueError(f"{out} holds a run with another config ({', '.join(f'{k}: saved {a!r}, asked {b!r}' for k, (a, b) in differ.items())}); "
@@ -539,7 +519,7 @@ def convert_run(run_dir: str | Path) -> Path:
     is executed (``checkpoints.convert_sb3``). The old files are removed once the new checkpoint and
     ``state.json`` are written.
     """
-    from tactile_tutorial import checkpoints
+    from tactile_tutorial.learn import checkpoints
 
     run_dir = Path(run_dir)
     state = runs.read_state(run_dir)

@@ -16,12 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from tactile_tutorial import seeds
-from tactile_tutorial.grasp_env import TactileGraspEnv, recorded_physics
-from tactile_tutorial.rollout import as_policy, idle_policy, rollout
 from tactile_tutorial.checks import check_array, check_number, shown
 from tactile_tutorial.extras import require
-from tactile_tutorial.runs import resolve_checkpoint
-from tactile_tutorial.statistics import wilson_interval
+from tactile_tutorial.grasp.env import TactileGraspEnv
+from tactile_tutorial.grasp.rollout import as_policy, idle_policy, rollout
+from tactile_tutorial.learn.records import recorded_step
+from tactile_tutorial.learn.runs import resolve_checkpoint
+from tactile_tutorial.learn.statistics import wilson_interval
 
 PAPER_TABLE = {
     "touch": {"column": 0.95, "capsule": 0.96, "ellipsoid": 0.92, "sphere": 0.93},
@@ -214,9 +215,9 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: s
     someone else cannot run code. A wrong arm raises ``ObservationMismatch`` naming both shapes; an env whose
     physics step (``HandConfig.timestep``, ``frame_skip``) is not the one the run trained at raises
     ``PhysicsMismatch`` (a run recorded without one trained at 2 ms x 20), unless ``other_physics=True``: build the
-    env with ``grasp_env.run_env_kwargs(config)`` from the run's ``state.json``, or say that another step is meant.
+    env with ``records.run_env_kwargs(config)`` from the run's ``state.json``, or say that another step is meant.
     """
-    from tactile_tutorial import checkpoints
+    from tactile_tutorial.learn import checkpoints
 
     sb3 = require("stable_baselines3", purpose="loading a trained policy")
     gym_spaces = require("gymnasium").spaces
@@ -242,14 +243,14 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: s
             f"checkpoint {path.name} expects observations of shape {want} ({arm} arm) but the env gives "
             f"{got} (touch={env.unwrapped.touch}); {fix}")
     config = manifest["config"]
-    trained = recorded_physics(config)
+    trained = recorded_step(config)
     meets = {"timestep": float(env.unwrapped.hand_config.timestep), "frame_skip": int(env.unwrapped.frame_skip)}
     if not other_physics and (abs(trained["timestep"] - meets["timestep"]) > 1e-12
                               or trained["frame_skip"] != meets["frame_skip"]):
         raise PhysicsMismatch(
             f"checkpoint {path.name} was trained at a {1000 * trained['timestep']:g} ms step x {trained['frame_skip']} "
             f"substeps, but the env steps {1000 * meets['timestep']:g} ms x {meets['frame_skip']}; build the env with "
-            f"hand={{'timestep': {trained['timestep']:g}}}, frame_skip={trained['frame_skip']} (grasp_env.run_env_kwargs "
+            f"hand={{'timestep': {trained['timestep']:g}}}, frame_skip={trained['frame_skip']} (records.run_env_kwargs "
             "of the run's config does it), or pass other_physics=True to evaluate it at another step on purpose")
     policy = sb3.common.policies.ActorCriticPolicy(
         gym_spaces.Box(-np.inf, np.inf, want, np.float32), gym_spaces.Box(-1.0, 1.0, tuple(manifest["action_shape"]),

@@ -5,7 +5,7 @@ normal, with a collision geom, a site around it and a MuJoCo ``touch`` sensor on
 presses the taxel, the contact force pushes it in against its spring; the touch sensor reports the normal
 force of the contacts inside the site volume. A pad is a ``rows x cols`` grid of taxels on a backing plate.
 
-Why these defaults (measured on this machine, see ``docs/notes.md``):
+Why these defaults (measured on this machine, see ``docs/why.md#notebook-01-the-slide-joint-taxel``):
 
 - **Sphere taxels**, not boxes: a sphere makes one contact against a flat object, a box about four, and a
   50-taxel box pad stepped ~5x slower.

@@ -21,7 +21,7 @@ import mujoco
 import numpy as np
 
 from tactile_tutorial.checks import check_number, check_vector
-from tactile_tutorial.pads import check_timestep, configure_for_taxels
+from tactile_tutorial.touch.pads import check_timestep, configure_for_taxels
 
 PAD = "pad"
 RIG_PAD = {"rows": 5, "cols": 5, "pitch": 0.004}

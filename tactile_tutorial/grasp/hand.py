@@ -9,8 +9,8 @@ So the grasp *closes along y*, and the two opposing fingertips' pads lie *along 
 proximal and a distal hinge about the x axis, like the Robotiq's first two phalanges (its third, the
 fingertip's own hinge, is fused here to keep the model small), driven by joint-position actuators. The thumb
 works against two fingers, so its actuator gain is twice theirs: equal gains shove the object towards the
-lone thumb's opposite side (``docs/notes.md``). The fingertip's sensor (``HandConfig.sensor``, a design from
-``tactile_tutorial.sensors``: the slide-joint taxel pad by default) sits on the inner face of every distal link.
+lone thumb's opposite side (``docs/why.md#notebook-05-the-hand-and-the-objects``). The fingertip's sensor (``HandConfig.sensor``, a design from
+``tactile_tutorial.touch.sensors``: the slide-joint taxel pad by default) sits on the inner face of every distal link.
 The fingers themselves are ``HandConfig.fingers``: how many there are, where and which way they face, so a
 fourth finger is one more ``FingerConfig``.
 
@@ -38,8 +38,8 @@ import mujoco
 import numpy as np
 
 from tactile_tutorial.checks import check_choice, check_instance, check_number, check_vector, shown
-from tactile_tutorial.pads import configure_for_taxels
-from tactile_tutorial.sensors import TaxelPad, sensor_from_dict
+from tactile_tutorial.touch.pads import configure_for_taxels
+from tactile_tutorial.touch.sensors import TaxelPad, sensor_from_dict
 
 WRIST_JOINTS = ("hand_x", "hand_y", "hand_z", "hand_yaw")
 TAXEL_BIT, LINK_BIT = 1, 2
@@ -92,7 +92,7 @@ class HandConfig:
     """Geometry and control gains of the hand (SI units)."""
 
     sensor: object = field(default_factory=TaxelPad)
-    """the fingertip sensor design (``tactile_tutorial.sensors``; a dict is decoded by
+    """the fingertip sensor design (``tactile_tutorial.touch.sensors``; a dict is decoded by
     ``sensor_from_dict``): by default a 3x5 slide-joint taxel pad."""
     fingers: tuple[FingerConfig, ...] = ROBOTIQ_FINGERS
     """the fingers, in the order of the actions, observations and pads."""
@@ -121,14 +121,14 @@ class HandConfig:
     each run's config records as ``"physics"``). 4 ms kept the 2 ms task for the touch arm: six runs per step
     agreed pooled within a point, as did validation, the floor and the oracle (the no-touch arm lost on the
     sphere, one seed most), with PPO 1.3-1.5x faster (``env.step`` 1.6-1.7x); 5 ms did not (touch success on
-    seeds 0-99 fell 1.4 points, the floor moved) and 6.67 ms broke the capsule (``docs/notes.md``, issue 12).
+    seeds 0-99 fell 1.4 points, the floor moved) and 6.67 ms broke the capsule (``docs/why.md#notebook-05-the-hand-and-the-objects``).
     The taxel spring stays stable: h omega = 1.13 < 2 (notebook 01)."""
 
     def __post_init__(self):
         object.__setattr__(self, "sensor", sensor_from_dict(self.sensor))
         if not hasattr(self.sensor, "build") or not hasattr(self.sensor, "reader"):
             raise ValueError(f"HandConfig.sensor={self.sensor!r} is invalid: allowed: a sensor design "
-                             "(tactile_tutorial.sensors) or a dict for sensor_from_dict")
+                             "(tactile_tutorial.touch.sensors) or a dict for sensor_from_dict")
         if isinstance(self.fingers, (str, dict)) or not isinstance(self.fingers, (tuple, list)):
             raise ValueError(f"HandConfig.fingers={shown(self.fingers)} is invalid: allowed: one or more FingerConfig "
                              "with distinct names")

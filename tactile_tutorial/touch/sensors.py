@@ -26,8 +26,8 @@ import mujoco
 import numpy as np
 
 from tactile_tutorial.checks import check_choice, check_name, check_number, shown
-from tactile_tutorial.pads import TaxelPadConfig, add_taxel_pad, taxel_frames
-from tactile_tutorial.tactile import TRANSFORMS, TactileReader, centroid, check_stride, downsample, transform
+from tactile_tutorial.touch.pads import TaxelPadConfig, add_taxel_pad, taxel_frames
+from tactile_tutorial.touch.tactile import TRANSFORMS, TactileReader, centroid, check_stride, downsample, transform
 
 SENSORS: dict[str, type] = {}
 """every registered design by name (``register_sensor``)."""
@@ -50,7 +50,7 @@ def register_sensor(name: str):
 class TaxelPad:
     """The paper's taxels: a grid of sphere taxels on spring-damper slide joints, a touch sensor on each.
 
-    ``config`` is the pad (``tactile_tutorial.pads.TaxelPadConfig``). Subclasses may change ``shape`` and
+    ``config`` is the pad (``tactile_tutorial.touch.pads.TaxelPadConfig``). Subclasses may change ``shape`` and
     ``image`` (how the per-taxel forces become the reported image) and keep the physics.
     """
 

@@ -11,8 +11,8 @@ import mujoco
 import numpy as np
 
 from tactile_tutorial.checks import check_instance, check_number
-from tactile_tutorial.hand import WRIST_JOINTS, HandConfig, hand_scene
-from tactile_tutorial.objects import ObjectShape, add_object
+from tactile_tutorial.grasp.hand import WRIST_JOINTS, HandConfig, hand_scene
+from tactile_tutorial.grasp.objects import ObjectShape, add_object
 
 OPEN_FINGERS = (-0.3, -0.1)
 """(proximal, distal) targets of an open finger (rad), at the start of an episode."""

@@ -180,3 +180,21 @@ def paired_summary(outcomes_a, outcomes_b) -> dict:
     paired interval of the difference a - b."""
     return {**mcnemar(outcomes_a, outcomes_b), "a": bootstrap_interval(outcomes_a), "b": bootstrap_interval(outcomes_b),
             "difference": bootstrap_interval(outcomes_a, paired_with=outcomes_b)}
+
+
+def crossing_level(levels, success, target: float) -> float | None:
+    """The smallest noise level at which a success curve (``success[i]`` at ``levels[i]``, levels increasing)
+    falls to ``target``: linear interpolation between the two evaluated levels it falls between, the first level
+    if the curve starts at or below ``target``, ``None`` if it never falls that low."""
+    levels, success = [float(v) for v in levels], [float(v) for v in success]
+    if len(levels) != len(success) or not levels:
+        raise ValueError(f"crossing_level: levels ({len(levels)}) and success ({len(success)}) are invalid: allowed: "
+                         "two non-empty sequences of one length")
+    if any(b <= a for a, b in zip(levels, levels[1:])):
+        raise ValueError(f"crossing_level: levels={levels} is invalid: allowed: increasing levels")
+    if success[0] <= target:
+        return levels[0]
+    for (x0, y0), (x1, y1) in zip(zip(levels, success), zip(levels[1:], success[1:])):
+        if y1 <= target:
+            return x0 + (y0 - target) / (y0 - y1) * (x1 - x0)
+    return None
