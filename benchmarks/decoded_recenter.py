@@ -32,8 +32,7 @@ import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
 from tactile_tutorial.learn import runs
 from tactile_tutorial import seeds
 from tactile_tutorial.learn.evaluation import evaluate_many, load_policy
-from tactile_tutorial.grasp.env import TactileGraspEnv
-from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.learn.records import run_env
 from tactile_tutorial.learn.information import NearestNeighbours, RecenterController, decision_point_dataset, informative_columns
 from tactile_tutorial.grasp.objects import OBJECT_NAMES
 from tactile_tutorial.lab.parallel import one_thread
@@ -59,7 +58,7 @@ def cmd_play(args):
     trials = args.trials or trials
     found = arm_runs(Path(args.runs), args.arm)
     config = runs.read_state(found[0])["config"]
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **run_env_kwargs(config))
+    env = run_env(config)
     started = time.time()
     X, Y, _ = decision_point_dataset(env, N_FIT, seed=seeds.DECODER_FIT)
     decoder = NearestNeighbours.fit(X, Y, informative_columns(env))

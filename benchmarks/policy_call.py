@@ -19,8 +19,7 @@ import torch
 from tactile_tutorial.learn import runs
 from tactile_tutorial import seeds
 from tactile_tutorial.learn.evaluation import load_policy
-from tactile_tutorial.grasp.env import TactileGraspEnv
-from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.learn.records import run_env
 from tactile_tutorial.grasp.rollout import rollout
 
 SHIPPED = Path(__file__).parents[1] / "assets" / "checkpoints"
@@ -40,7 +39,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     for name in ("touch_seed0", "no_touch_seed0"):
         config = json.loads((SHIPPED / name / runs.MODEL_CARD).read_text())["config"]
-        env = TactileGraspEnv(object="all", touch=config["touch"], **run_env_kwargs(config))
+        env = run_env(config)
         policy = load_policy(SHIPPED / name, env)
         observations = []
         seed = FIRST_SEED

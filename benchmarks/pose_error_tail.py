@@ -30,7 +30,7 @@ from tactile_tutorial import seeds
 from tactile_tutorial.grasp.baselines import oracle_policy
 from tactile_tutorial.learn.evaluation import drawn_pose_errors, evaluate_errors, load_policy, pose_error_grid
 from tactile_tutorial.grasp.env import TactileGraspEnv
-from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.learn.records import run_env, run_env_kwargs
 from tactile_tutorial.grasp.objects import OBJECT_NAMES
 from tactile_tutorial.lab.results import runs_step
 
@@ -64,7 +64,7 @@ def main() -> None:
     print("| probe's pad force (N), median | " + " | ".join(f"{np.median(p[0]):.2f} / {np.median(p[1]):.2f}"
                                                         for p in probe) + " |", flush=True)
     for run, config in zip(args.runs, configs):
-        env = TactileGraspEnv(object=[args.object], touch=config["touch"], **run_env_kwargs(config))
+        env = run_env(config, objects=[args.object])
         wins = evaluate_errors(load_policy(run, env), env, args.object, forced)
         print(f"| {run.name} | " + " | ".join(f"{w[0].mean():.2f} / {w[1].mean():.2f}" for w in wins) + " |",
               flush=True)

@@ -21,8 +21,7 @@ from tactile_tutorial.learn import runs
 from tactile_tutorial import seeds
 from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
 from tactile_tutorial.learn.evaluation import evaluate, evaluate_many, load_policy
-from tactile_tutorial.grasp.env import TactileGraspEnv
-from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.learn.records import run_env
 from tactile_tutorial.grasp.objects import OBJECT_NAMES
 
 SHIPPED = Path(__file__).parents[1] / "assets" / "checkpoints"
@@ -32,7 +31,7 @@ FIRST_SEED = seeds.EXPERIMENTS + 900_000
 def group(touch: bool):
     arm = runs.arm_name(touch)
     config = json.loads((SHIPPED / f"{arm}_seed0" / runs.MODEL_CARD).read_text())["config"]
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=touch, **run_env_kwargs(config))
+    env = run_env(config, touch=touch)
     policies = {f"{arm} seed {k}": load_policy(SHIPPED / f"{arm}_seed{k}", env) for k in range(3)}
     if touch:
         policies.update({"floor": planned_pose_policy, "oracle": oracle_policy})

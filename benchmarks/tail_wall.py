@@ -42,7 +42,7 @@ from tactile_tutorial.learn import runs
 from tactile_tutorial import seeds
 from tactile_tutorial.learn.evaluation import evaluate, evaluate_errors, load_policy, pose_error_grid, success_rates
 from tactile_tutorial.grasp.env import TactileGraspEnv
-from tactile_tutorial.learn.records import run_env_kwargs
+from tactile_tutorial.learn.records import run_env
 from tactile_tutorial.learn.information import NearestNeighbours, decision_point_dataset, informative_columns
 from tactile_tutorial.grasp.objects import OBJECT_NAMES
 from tactile_tutorial.lab.parallel import one_thread
@@ -329,7 +329,7 @@ def _policy(run: Path, variant_patch=True):
         _apply((run / "variant.txt").read_text().strip())
     state = runs.read_state(run)
     config = state["config"]
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **run_env_kwargs(config))
+    env = run_env(config)
     card = run / runs.MODEL_CARD
     if card.exists():
         card = json.loads(card.read_text())

@@ -14,7 +14,7 @@ range                   first seed       used by
                                          ``TRAINING + 1000 s + i``; later episodes continue its stream.
 ``DECODER_FIT``         2,000,000        the episodes ``information.decoder_baseline`` fits on.
 ``NEXT_STEP``           3,000,000        notebook 08's next-step cell (the shipped policies at 2x noise).
-``SWEEP``               4,000,000        ``sweeps.evaluate``: every sweep run at every evaluation level.
+``SWEEP``               4,000,000        ``sweeps.score``: every sweep run at every evaluation level.
 ``EXPERIMENTS``         7,000,000        notebooks' and notes' own measurements (contact settings, ...).
 ``TEST``                10,000,000       the test table: fixed on 2026-12-15, before any run was scored on
                                          it. **Never tune on it**: no design choice, no training run and

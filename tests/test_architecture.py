@@ -8,10 +8,10 @@ from pathlib import Path
 ROOT = Path(__file__).parents[1]
 PACKAGE = ROOT / "tactile_tutorial"
 STRINGS = re.compile(r"\"[^\"]*\"|'[^']*'")
-ALLOWED = {("tactile_tutorial/learn/training.py", f"model.{name}") for name in ("_last_obs", "_last_episode_starts",
-                                                                           "_n_updates")}
-"""SB3 keeps a run's place in its rollout stream in these and offers no public API to restore it: training's
-``_snapshot``/``_restore`` are the one place that touches them, so a resumed run continues exactly."""
+ALLOWED = {("tactile_tutorial/learn/resume.py", f"model.{name}") for name in ("_last_obs", "_last_episode_starts",
+                                                                         "_n_updates")}
+"""SB3 keeps a run's place in its rollout stream in these and offers no public API to restore it:
+``learn.resume``'s ``snapshot``/``restore`` are the one place that touches them, so a resumed run continues exactly."""
 PRIVATE = re.compile(r"(?<![\w.])(?!self\b|cls\b)([A-Za-z_]\w*(?:\.\w+)*)\.(_[a-z]\w*)\b")
 
 
@@ -28,8 +28,6 @@ def test_no_code_reads_another_objects_private_attributes():
     for name, text in sources():
         for line in text.splitlines():
             code = STRINGS.sub('""', line).split("#")[0]
-            if code.lstrip().startswith(("from ", "import ")):
-                continue  # importing a private module of the same package (exercises._check) is not state
             for base, attribute in PRIVATE.findall(code):
                 if base.split(".")[0] in ("np", "mujoco", "os", "sys"):
                     continue
@@ -140,6 +138,8 @@ def _reach(graph, start):
 
 def test_exercises_hold_checkers_only():
     for path in (PACKAGE / "exercises").glob("*.py"):
+        if path.name == "checking.py":
+            continue  # the checkers' shared machinery: report, compare, run_cases, scalar_judgement
         tree = ast.parse(path.read_text())
         classes = [n.name for n in tree.body if isinstance(n, ast.ClassDef)]
         assert not classes, f"{path.name} defines {classes}: analysis code belongs in the library"

@@ -342,7 +342,7 @@ def test_every_checker_is_in_the_table():
     import pkgutil
     import tactile_tutorial.exercises as package
 
-    modules = {m.name for m in pkgutil.iter_modules(package.__path__) if not m.name.startswith("_")}
+    modules = {m.name for m in pkgutil.iter_modules(package.__path__)} - {"checking"}  # checking: what checkers share
     assert modules == set(CHECKERS), "a checker module without wrong solutions in this test (or a stale entry)"
     for name, (check, _, wrong) in CHECKERS.items():
         module = __import__(f"tactile_tutorial.exercises.{name}", fromlist=["_"])

@@ -12,8 +12,9 @@ from tactile_tutorial.grasp.env import TactileGraspEnv  # noqa: E402
 from tactile_tutorial.lab.results import train_command  # noqa: E402
 from tactile_tutorial.grasp.rollout import idle_policy, rollout  # noqa: E402
 from tactile_tutorial.grasp.schedule import PHASES  # noqa: E402
+from tactile_tutorial.learn.records import same_run_config  # noqa: E402
 from tactile_tutorial.learn.training import (IdlePrefixInReset, TrainConfig, applied_actions,  # noqa: E402
-                                       applied_actions_policy, same_run_config)
+                                             applied_actions_policy)
 
 TINY = dict(total_steps=512, n_envs=2, n_steps=128, batch_size=128, n_epochs=1, checkpoint_every=512,
             n_validation=1, objects=("column",))

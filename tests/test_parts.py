@@ -274,7 +274,7 @@ def test_the_shipped_runs_paired_comparison_is_mcnemar_on_their_cards():
 
 def test_a_log_is_cut_back_by_rows_even_after_its_header_grew(tmp_path):
     """progress.csv gains columns after its first row; a resume must cut it by rows, not by its old length."""
-    from tactile_tutorial.learn.training import ProgressCSV
+    from tactile_tutorial.learn.resume import ProgressCSV
 
     log = ProgressCSV(tmp_path / "progress.csv")
     log.write({"time/total_timesteps": 256}, {})

@@ -18,16 +18,17 @@ from tactile_tutorial.learn import checkpoints, runs
 SCRIPT = """
 import sys
 from tactile_tutorial.learn.training import TrainConfig, train
-touch = sys.argv[2] == "touch"
-train(TrainConfig(touch=touch, seed=3, total_steps=2048, n_envs=2, n_steps=128, batch_size=128, n_epochs=2,
+train(TrainConfig(touch=True, seed=3, total_steps=2048, n_envs=2, n_steps=128, batch_size=128, n_epochs=2,
                   checkpoint_every=256, n_validation=1, objects=("column", "sphere"),
-                  normalize_observation=not touch), sys.argv[1], progress_bar=False)
+                  normalize_observation=True), sys.argv[1], progress_bar=False)
 """
+# One run holds every kind of state a resume restores: the taxel observation, the normalisation statistics,
+# Adam's moments, each env's state and random generator, the logs and the best checkpoint.
 WALL_CLOCK = ("time/fps", "time/time_elapsed", "time/iterations")  # SB3's clock and its per-process counter
 
 
-def run(out: Path, arm: str) -> None:
-    process = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out), arm], stdout=subprocess.DEVNULL,
+def run(out: Path) -> None:
+    process = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out)], stdout=subprocess.DEVNULL,
                                stderr=subprocess.PIPE, start_new_session=True)
     _, err = process.communicate(timeout=300)
     assert process.returncode == 0, err.decode()[-2000:]
@@ -47,13 +48,13 @@ def writing_past(out: Path, steps: int) -> bool:
     return any(m and int(m.group(1)) > steps for m in (re.match(r"\.step_(\d+)\.tmp", n) for n in names))
 
 
-def run_and_kill(out: Path, arm: str, mid_write: bool, delay: float) -> bool:
+def run_and_kill(out: Path, mid_write: bool, delay: float) -> bool:
     """Start the run (resuming what ``out`` holds) and SIGKILL it once it has made progress: inside the write of
     a new checkpoint (``mid_write``; if the poll misses the write, just after it), or ``delay`` s after a new
     checkpoint landed. Events, not wall-clock guesses, so a slow machine and a fast one get the same kinds of
     kills. Returns (the kill landed, it landed inside a checkpoint write)."""
     start = steps_done(out)
-    process = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out), arm], stdout=subprocess.DEVNULL,
+    process = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out)], stdout=subprocess.DEVNULL,
                                stderr=subprocess.PIPE, start_new_session=True)
     event = (lambda: writing_past(out, start) or steps_done(out) > start) if mid_write else \
         (lambda: steps_done(out) > start)
@@ -79,11 +80,10 @@ def policy_of(run_dir: Path, which: str):
     return checkpoints.read(runs.checkpoint_dir(run_dir, which))["policy"]
 
 
-@pytest.mark.parametrize("arm", ["touch", "no_touch"])
-def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_path, arm):
+def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_path):
     reference, killed = tmp_path / "reference", tmp_path / "killed"
-    run(reference, arm)
-    rng = np.random.default_rng(0 if arm == "touch" else 1)
+    run(reference)
+    rng = np.random.default_rng(0)
     kills = in_writes = 0
     for attempt in range(40):
         state = json.loads((killed / runs.STATE).read_text()) if (killed / runs.STATE).exists() else {}
@@ -91,7 +91,7 @@ def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_pa
             break
         # every other kill lands inside a checkpoint write; the others up to 0.1 s after one landed
         mid_write = attempt % 2 == 0
-        landed, in_write = run_and_kill(killed, arm, mid_write, 0.0 if mid_write else float(rng.uniform(0.0, 0.1)))
+        landed, in_write = run_and_kill(killed, mid_write, 0.0 if mid_write else float(rng.uniform(0.0, 0.1)))
         kills, in_writes = kills + landed, in_writes + in_write
         # after every kill the folder is consistent: state.json names complete, verified checkpoints
         if (killed / runs.STATE).exists():
@@ -110,6 +110,16 @@ def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_pa
     for which in ("checkpoint", "best"):
         pa, pb = policy_of(reference, which), policy_of(killed, which)
         assert all(np.array_equal(pa[k].numpy(), pb[k].numpy()) for k in pa), which
+        # every file of the checkpoint byte for byte (weights, Adam's moments, normalisation, env states, rngs);
+        # resume.json but for the Monitor's wall-clock "t" in its episode buffer
+        files = [checkpoints.verify(run / a[which])["files"] for run in (reference, killed)]
+        assert {"normalization.npz", "optimizer.pth", "resume.npz", "rng.pth"} <= set(files[0]), which
+        assert {k: v for k, v in files[0].items() if k != "resume.json"} == \
+            {k: v for k, v in files[1].items() if k != "resume.json"}, which
+        saved = [json.loads((run / a[which] / "resume.json").read_text()) for run in (reference, killed)]
+        for record in saved:
+            record["ep_info_buffer"] = [{k: v for k, v in e.items() if k != "t"} for e in record["ep_info_buffer"]]
+        assert saved[0] == saved[1], which
     for name in (runs.EPISODES, runs.VALIDATION):
         assert (reference / name).read_text() == (killed / name).read_text(), name
     assert progress_rows(reference / runs.PROGRESS) == progress_rows(killed / runs.PROGRESS)
@@ -117,7 +127,8 @@ def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_pa
 
 
 def test_a_finished_or_foreign_folder_is_refused_unless_overwritten(tmp_path):
-    from tactile_tutorial.learn.training import RunExists, TrainConfig, train
+    from tactile_tutorial.learn.resume import RunExists
+    from tactile_tutorial.learn.training import TrainConfig, train
 
     tiny = TrainConfig(total_steps=256, n_envs=2, n_steps=128, batch_size=128, n_epochs=1, checkpoint_every=256,
                        n_validation=1, objects=("column",))

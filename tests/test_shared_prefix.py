@@ -11,7 +11,6 @@ from tactile_tutorial.learn import runs
 from tactile_tutorial.grasp.baselines import oracle_policy, planned_pose_policy
 from tactile_tutorial.learn.evaluation import evaluate, evaluate_many, load_policy
 from tactile_tutorial.grasp.env import TactileGraspEnv
-from tactile_tutorial.grasp.objects import OBJECT_NAMES
 from tactile_tutorial.grasp.rollout import idle_policy, rollout
 from tactile_tutorial.grasp.schedule import PhaseSchedule
 
@@ -43,7 +42,7 @@ def test_no_action_changes_the_idle_prefix():
 
 def test_a_continued_episode_is_the_episode_from_the_reset():
     config = runs.read_state(SHIPPED / "touch_seed0")["config"]
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=True, **records.run_env_kwargs(config))
+    env = records.run_env(config, touch=True)
     policy = load_policy(SHIPPED / "touch_seed0", env)
     for s, name in [(0, "sphere"), (5, "column"), (9, "ellipsoid")]:
         whole = rollout(env, policy, s, {"object": name})
@@ -57,7 +56,7 @@ def test_a_continued_episode_is_the_episode_from_the_reset():
 
 def test_evaluate_many_gives_every_policy_its_own_outcomes():
     config = runs.read_state(SHIPPED / "touch_seed1")["config"]
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=True, **records.run_env_kwargs(config))
+    env = records.run_env(config, touch=True)
     policies = {"ppo": load_policy(SHIPPED / "touch_seed1", env), "floor": planned_pose_policy,
                 "oracle": oracle_policy}
     together = evaluate_many(policies, env, ["sphere", "column"], n_trials=4, seed=20)

@@ -111,9 +111,9 @@ def test_evaluate_writes_the_tables_from_what_has_finished(local_sweep, tmp_path
     partial = tmp_path / "partial"
     shutil.copytree(root, partial)
     shutil.rmtree(partial / "no_touch_seed0")
-    results = sweeps.evaluate(sweeps.load(TINY), partial, jobs=1, log=lambda line: None)
+    results = sweeps.score(sweeps.load(TINY), partial, jobs=1, log=lambda line: None)
     assert results["missing"] == ["no_touch_seed0"] and results["advantage"] == {}
-    full = sweeps.evaluate(sweeps.load(TINY), root, jobs=2, log=lambda line: None)
+    full = sweeps.score(sweeps.load(TINY), root, jobs=2, log=lambda line: None)
     on_disk = json.loads((root / runs.RESULTS_JSON).read_text())
     assert on_disk["curves"] == json.loads(json.dumps(full["curves"]))
     assert full["seeds"] == seeds.describe(seeds.SWEEP, 4)
@@ -173,7 +173,7 @@ def test_evaluate_keeps_its_outcomes_scores_baselines_and_contrasts_groups(local
               "evaluate": {"noise_scales": [1.0], "trials": 3, "objects": ["sphere"], "baselines": ["floor", "oracle"],
                            "compare": "n_validation=2", "conditions": {"dead_30": {"dead_fraction": 0.3}}}}
     sweep = sweeps.expand(config, name="pair")
-    first = sweeps.evaluate(sweep, folder, jobs=1, log=lambda line: None)
+    first = sweeps.score(sweep, folder, jobs=1, log=lambda line: None)
     # the second group's checkpoint has the same sha256: its outcomes come from evaluations.json
     assert first["evaluated_now"] == 2 + 2
     row = first["contrasts"]["touch"]["n_validation=3 vs n_validation=2"]
@@ -181,7 +181,7 @@ def test_evaluate_keeps_its_outcomes_scores_baselines_and_contrasts_groups(local
     assert row["dead_30"]["1.0"]["drop_difference"] == [0.0, 0.0] or row["dead_30"]["1.0"]["drop_difference"] == (0.0, 0.0)
     floor, oracle = first["baselines"]["floor"]["1.0"], first["baselines"]["oracle"]["1.0"]
     assert floor["n"] == 3 and 0 <= floor["probe_touched"] <= 1 and oracle["low"] <= oracle["success"] <= oracle["high"]
-    again = sweeps.evaluate(sweep, folder, jobs=1, log=lambda line: None)
+    again = sweeps.score(sweep, folder, jobs=1, log=lambda line: None)
     assert again["evaluated_now"] == 0 and again["curves"] == first["curves"]
     assert again["eval_time_s"] == first["eval_time_s"] > 0          # the time of the evaluations, kept
     text = (folder / runs.RESULTS_MD).read_text()
@@ -230,21 +230,21 @@ def test_a_sweep_shipped_without_checkpoints_is_tabulated_from_its_kept_outcomes
     copy = tmp_path / "tiny"
     shutil.copytree(root, copy)
     tiny = sweeps.load(TINY)
-    scored = sweeps.evaluate(tiny, copy, jobs=1, log=lambda line: None)
+    scored = sweeps.score(tiny, copy, jobs=1, log=lambda line: None)
     for spec in tiny.runs:
         shutil.rmtree(copy / spec.name / "checkpoints")                 # what git ships of a sweep
         assert not sweeps.finished(spec, copy) and sweeps.trained_without_checkpoint(spec, copy / spec.name)
-    again = sweeps.evaluate(tiny, copy, jobs=1, log=lambda line: None)
+    again = sweeps.score(tiny, copy, jobs=1, log=lambda line: None)
     assert again["evaluated_now"] == 0 and again["curves"] == scored["curves"] and again["missing"] == []
     (copy / sweeps.EVALUATIONS).unlink()
     with pytest.raises(FileNotFoundError, match="their checkpoints are not there"):
-        sweeps.evaluate(tiny, copy, jobs=1, log=lambda line: None)
+        sweeps.score(tiny, copy, jobs=1, log=lambda line: None)
     sweeps.run(tiny, copy, backend="local", jobs=2, log=lambda line: None)     # `sweep` trains them again, whole
     assert outcomes_of(copy) == outcomes_of(root) and all(sweeps.finished(s, copy) for s in tiny.runs)
 
 
 def test_clean_sensing_at_evaluation_is_clean_for_a_run_trained_with_noisy_sensors(local_sweep, tmp_path, monkeypatch):
-    import tactile_tutorial.grasp.env as grasp_env
+    from tactile_tutorial.learn import records
 
     root, _, _ = local_sweep
     run = tmp_path / "noisy"
@@ -261,7 +261,7 @@ def test_clean_sensing_at_evaluation_is_clean_for_a_run_trained_with_noisy_senso
         built.append(kwargs)
         raise Stop
 
-    monkeypatch.setattr(grasp_env, "TactileGraspEnv", record)
+    monkeypatch.setattr(records, "TactileGraspEnv", record)
     for condition in (None, {"force_sigma": 0.5}):
         with pytest.raises(Stop):
             sweeps.evaluate_run_at(str(run), 1.0, 2, ["sphere"], condition)

@@ -13,7 +13,7 @@ import itertools
 import mujoco
 import numpy as np
 
-from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.exercises.checking import report
 from tactile_tutorial.touch.contacts import affinity_allows, contact_pairs, overlap_spec
 
 KINDS = ("table", "object", "finger", "taxel", "indenter")
@@ -98,10 +98,10 @@ def check_choose_masks(choose_masks) -> bool:
     try:
         masks = choose_masks()
     except Exception as exc:  # the reader's code may raise anything; report it, do not crash
-        return _report(name, [f"choose_masks() raised {type(exc).__name__}: {exc}"])
+        return report(name, [f"choose_masks() raised {type(exc).__name__}: {exc}"])
     problems = _valid(masks)
     if problems:
-        return _report(name, problems)
+        return report(name, problems)
     want = required_matrix()
     failures = []
     for i, j in itertools.combinations_with_replacement(range(len(KINDS)), 2):
@@ -115,10 +115,10 @@ def check_choose_masks(choose_masks) -> bool:
                             f"{'must' if want[i, j] else 'must not'}")
     if failures:
         n_pairs = len(KINDS) * (len(KINDS) + 1) // 2 - 1
-        return _report(name, [f"{len(failures)} of {n_pairs} pairs wrong"] + failures)
+        return report(name, [f"{len(failures)} of {n_pairs} pairs wrong"] + failures)
     actual = _mujoco_matrix(masks)
     disagree = [f"{KINDS[i]}-{KINDS[j]}" for i, j in zip(*np.nonzero(actual != want)) if i <= j
                 and not (KINDS[i] == KINDS[j] == "table")]
     if disagree:
-        return _report(name, [f"MuJoCo disagrees with the rule for {disagree}"])
-    return _report(name, [])
+        return report(name, [f"MuJoCo disagrees with the rule for {disagree}"])
+    return report(name, [])

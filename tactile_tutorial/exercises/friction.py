@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _compare
+from tactile_tutorial.exercises.checking import compare
 
 
 def incline_acceleration_reference(theta: float, mu: float, g: float = 9.81) -> float:
@@ -31,4 +31,4 @@ CASES = [
 
 def check_incline_acceleration(fn) -> bool:
     """Compare ``fn(theta, mu[, g])`` with the reference on slopes below, at and above the onset."""
-    return _compare("incline_acceleration", fn, incline_acceleration_reference, CASES, rtol=1e-6, atol=1e-9)
+    return compare("incline_acceleration", fn, incline_acceleration_reference, CASES, rtol=1e-6, atol=1e-9)

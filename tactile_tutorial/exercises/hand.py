@@ -4,7 +4,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from tactile_tutorial.exercises._check import _check_cases
+from tactile_tutorial.exercises.checking import run_cases
 from tactile_tutorial.grasp.objects import SHAPES, VOLUMES
 
 GEOM_TYPES = ("sphere", "capsule", "cylinder", "ellipsoid", "box")
@@ -64,4 +64,4 @@ def check_geom_volume(fn) -> bool:
             hint = " (MuJoCo sizes are half-sizes and half-lengths: the full extent is twice the size)"
         return f"got {got * 1e6:.4g} cm^3, expected {want * 1e6:.4g} cm^3{hint}"
 
-    return _check_cases("geom_volume", cases, lambda geom, size: fn(geom, tuple(size)), judge)
+    return run_cases("geom_volume", cases, lambda geom, size: fn(geom, tuple(size)), judge)

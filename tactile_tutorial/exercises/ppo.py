@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _check_cases, _scalar_judgement
+from tactile_tutorial.exercises.checking import run_cases, scalar_judgement
 
 
 # --------------------------------------------------------------------------------------------- exercise
@@ -53,8 +53,8 @@ def check_clipped_surrogate(fn) -> bool:
              ("clipped at", " (clip the ratio to [1 - eps, 1 + eps] before multiplying by A)"))
 
     def judge(name, args, got):
-        return _scalar_judgement(name, got, clipped_surrogate_reference(*args), hints,
+        return scalar_judgement(name, got, clipped_surrogate_reference(*args), hints,
                                  not_a_number_hint=" (return the mean over the samples, a single number)")
 
-    return _check_cases("clipped_surrogate", cases,
+    return run_cases("clipped_surrogate", cases,
                         lambda r, a, eps: fn(np.array(r, dtype=float), np.array(a, dtype=float), eps), judge)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _check_cases, _scalar_judgement
+from tactile_tutorial.exercises.checking import run_cases, scalar_judgement
 from tactile_tutorial.grasp.reward import RewardConfig, fingertips_in_contact
 
 CONTACT_THRESHOLD = RewardConfig().contact_threshold
@@ -66,6 +66,6 @@ def check_contact_term(fn, episode_forces=None, episode_contact=None, beta: floa
         want = contact_term_reference(*args)
         if episode_contact is not None and name.startswith("step "):
             want = float(episode_contact[int(name.split()[1])])
-        return _scalar_judgement(name, got, want, hints)
+        return scalar_judgement(name, got, want, hints)
 
-    return _check_cases("contact_term", cases, lambda forces, b: fn(np.array(forces), b), judge)
+    return run_cases("contact_term", cases, lambda forces, b: fn(np.array(forces), b), judge)

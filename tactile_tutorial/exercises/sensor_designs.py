@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _check_cases
+from tactile_tutorial.exercises.checking import run_cases
 from tactile_tutorial.touch.fidelity import winkler_patch_radius
 
 
@@ -41,4 +41,4 @@ def check_patch_radius(fn) -> bool:
             hint = " (the bed's modulus is the stiffness per cell area, stiffness / pitch^2)"
         return f"returned {got:.6g} m, expected {want:.6g} m{hint}"
 
-    return _check_cases("patch_radius", _cases(), fn, judge)
+    return run_cases("patch_radius", _cases(), fn, judge)

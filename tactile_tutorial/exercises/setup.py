@@ -12,7 +12,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.exercises.checking import report
 from tactile_tutorial.touch.pads import TaxelPadConfig, add_taxel_pad, configure_for_taxels
 
 
@@ -89,7 +89,7 @@ def check_total_touch_force(total_touch_force) -> bool:
         if not ok:
             failures.append(f"on '{label}' it returned {float(got):.6g} N, expected {want:.6g} N"
                             f"{_hint(model, data, float(got), want)}")
-    return _report(name, failures)
+    return report(name, failures)
 
 
 def _hint(model: mujoco.MjModel, data: mujoco.MjData, got: float, want: float) -> str:

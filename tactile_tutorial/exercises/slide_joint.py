@@ -9,7 +9,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from tactile_tutorial.exercises._check import _compare, _report
+from tactile_tutorial.exercises.checking import compare, report
 from tactile_tutorial.touch.constraints import constraint_dynamics, solref_to_bk
 
 SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
@@ -59,7 +59,7 @@ def check_predict_a1(predict_a1) -> bool:
         (-9.81, 0.0, -0.0003, (0.001, 1.0), SOLIMP, 0.002),      # timeconst < 2 dt: MuJoCo clamps it
         (-1.0, 0.0, -0.0005, (0.004, 1.0), (0.5, 0.99, 0.002, 0.3, 3.0), 0.001),  # another solimp
     ]
-    if not _compare("predict_a1", predict_a1, predict_a1_solution, cases, rtol=1e-6, atol=1e-9):
+    if not compare("predict_a1", predict_a1, predict_a1_solution, cases, rtol=1e-6, atol=1e-9):
         return False
     # and against MuJoCo itself
     failures = []
@@ -74,4 +74,4 @@ def check_predict_a1(predict_a1) -> bool:
         if not np.isclose(got, cd.a1[0], rtol=1e-6, atol=1e-9):
             failures.append(f"MuJoCo's a1 = J qacc is {cd.a1[0]:.6g} m/s^2 for solref {solref}, you predicted "
                             f"{got:.6g}")
-    return _report("predict_a1 vs MuJoCo", failures)
+    return report("predict_a1 vs MuJoCo", failures)

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _report
+from tactile_tutorial.exercises.checking import report
 from tactile_tutorial.learn.statistics import wilson_interval
 
 
@@ -58,4 +58,4 @@ def check_wilson_interval(fn) -> bool:
             shown = "(" + ", ".join(f"{v:.4f}" for v in got) + ")"
             failures.append(f"wilson_interval({k}, {n}, z={z:g}) returned {shown}, "
                             f"expected ({want[0]:.4f}, {want[1]:.4f}){hint}")
-    return _report("wilson_interval", failures)
+    return report("wilson_interval", failures)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_tutorial.exercises._check import _check_cases
+from tactile_tutorial.exercises.checking import run_cases
 
 
 def contact_covariance_reference(image, pitch: float = 1.0) -> np.ndarray:
@@ -64,5 +64,5 @@ def check_contact_covariance(fn) -> bool:
         return (f"got {np.round(got / pitch**2, 4).tolist()} pitch^2, expected "
                 f"{np.round(want / pitch**2, 4).tolist()} pitch^2{hint}")
 
-    return _check_cases("contact_covariance", _cases(),
+    return run_cases("contact_covariance", _cases(),
                         lambda image, pitch: fn(image.copy(), pitch), judge)

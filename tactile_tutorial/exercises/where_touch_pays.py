@@ -1,7 +1,7 @@
 """Checker for notebook 10 (where touch pays): where a success curve falls to a given rate."""
 from __future__ import annotations
 
-from tactile_tutorial.exercises._check import _check_cases, _scalar_judgement
+from tactile_tutorial.exercises.checking import run_cases, scalar_judgement
 from tactile_tutorial.learn.statistics import crossing_level
 
 
@@ -38,6 +38,6 @@ def check_crossing(fn) -> bool:
             return None if got is None else f"returned {got!r}, expected None{dict(HINTS)['never']}"
         if got is None:
             return f"returned None, expected {want!r}" + next((h for k, h in HINTS if k in name), "")
-        return _scalar_judgement(name, got, want, HINTS, " (one level: a number)")
+        return scalar_judgement(name, got, want, HINTS, " (one level: a number)")
 
-    return _check_cases("crossing", _cases(), fn, judge)
+    return run_cases("crossing", _cases(), fn, judge)

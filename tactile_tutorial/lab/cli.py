@@ -351,7 +351,6 @@ def cmd_convert(args) -> None:
 
 
 def cmd_evaluate(args) -> None:
-    from tactile_tutorial.grasp.env import TactileGraspEnv
     from tactile_tutorial.learn.evaluation import evaluate, load_policy, success_table
 
     checkpoint = runs.resolve_checkpoint(args.checkpoint)  # a run folder: its best checkpoint
@@ -372,14 +371,14 @@ def cmd_evaluate(args) -> None:
         _fail(f"--touch {'on' if args.touch else 'off'} disagrees with {run_dir / runs.STATE}, whose run "
               f"was trained with touch {'on' if config['touch'] else 'off'}")
     # the run's own env arguments (an ablation's phases, pads or rewards), so the checkpoint meets its own task
-    env = TactileGraspEnv(object=list(OBJECT_NAMES), touch=config["touch"], **records.run_env_kwargs(config))
-    card_path = run_dir / runs.MODEL_CARD  # a model card names the digest its checkpoint was evaluated with
-    card = json.loads(card_path.read_text()) if card_path.exists() else {}
+    env = records.run_env(config)
+    # a model card names the digest its checkpoint was evaluated with
+    card = runs.read_model_card(run_dir) if (run_dir / runs.MODEL_CARD).exists() else {}
     expected = card.get("sha256") if run_dir / card.get("checkpoint", "") == checkpoint else None
     model = load_policy(checkpoint, env, expected_digest=expected)
     one_thread()
     table = success_table({"run": evaluate(model, env, OBJECT_NAMES, n_trials=args.trials)})["run"]
-    print(f"{checkpoint} ({'digest checked against ' + str(card_path) if expected else 'no model card: digest not checked'})")
+    print(f"{checkpoint} ({'digest checked against ' + str(run_dir / runs.MODEL_CARD) if expected else 'no model card: digest not checked'})")
     for name, row in table.items():
         print(f"{name:10s} {row['rate']:6.1%}  [{row['low']:.1%}, {row['high']:.1%}]  n={row['n']}")
 
@@ -501,7 +500,7 @@ def cmd_sweep(args) -> None:
     sweep = sweeps.load(args.file)
     out = Path(args.out) if args.out else Path("assets") / "sweeps" / Path(args.file).stem
     if args.evaluate:
-        results = sweeps.evaluate(sweep, out, jobs=args.jobs)
+        results = sweeps.score(sweep, out, jobs=args.jobs)
         if len(results["noise_scales"]) > 1 and results["advantage"]:
             write_sweep_figure(results, out / SWEEP_FIGURE)
             print(f"wrote {out / SWEEP_FIGURE}", flush=True)

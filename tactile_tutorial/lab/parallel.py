@@ -12,10 +12,10 @@ def one_thread() -> None:
     require("torch", purpose="evaluating PPO").set_num_threads(1)
 
 
-def completed(tasks: list, jobs: int):
+def as_finished(tasks: list, jobs: int):
     """Yield ``(index, f(*args))`` for each ``(f, args)`` of ``tasks`` as it finishes, in ``jobs`` spawned
     processes when ``jobs`` > 1 (in order, in this process, when 1)."""
-    check_number("completed: jobs", jobs, low=1, integer=True)
+    check_number("as_finished: jobs", jobs, low=1, integer=True)
     if jobs == 1 or len(tasks) <= 1:
         for k, (f, a) in enumerate(tasks):
             yield k, f(*a)
@@ -33,5 +33,5 @@ def completed(tasks: list, jobs: int):
 def map_tasks(tasks: list, jobs: int) -> list:
     """``[f(*args) for f, args in tasks]``, in ``jobs`` spawned processes when ``jobs`` > 1, in order."""
     check_number("map_tasks: jobs", jobs, low=1, integer=True)
-    results = dict(completed(tasks, jobs))
+    results = dict(as_finished(tasks, jobs))
     return [results[k] for k in range(len(tasks))]

@@ -26,7 +26,7 @@ from tactile_tutorial.learn import checkpoints, records, runs
 from tactile_tutorial.learn.evaluation import PAPER_TABLE, evaluate_many, load_policy, success_rates, success_table
 from tactile_tutorial.learn.information import decoder_baseline
 from tactile_tutorial.learn.records import with_legacy_fields
-from tactile_tutorial.learn.statistics import bootstrap_interval, compare_arms, paired_summary, wilson_interval
+from tactile_tutorial.learn.statistics import bootstrap_interval, compare_arms, pair_by_seed, paired_summary, wilson_interval
 from tactile_tutorial.learn.training import TrainConfig
 
 SET_BY_FLAGS = ("touch", "seed", "total_steps", "env_kwargs")
@@ -139,15 +139,14 @@ def scoring_tasks(run_dirs: list[Path], trials: int, objects=OBJECT_NAMES, test_
                 outcomes.setdefault((split, label), {})[name] = wins
                 spent[(split, label)] = spent.get((split, label), 0.0) + seconds / len(per_label)
         for run, card in zip(run_dirs, cards):
-            path = run / runs.MODEL_CARD
-            previous = json.loads(path.read_text()) if path.exists() else {}
+            previous = runs.read_model_card(run) if (run / runs.MODEL_CARD).exists() else {}
             for split in run_splits:
                 n, first = splits[split]
                 wins = outcomes[(split, str(run))]
                 card[split] = split_record({o: wins[o] for o in objects}, n, first, spent[(split, str(run))])
             if not test_trials and "test" in previous and previous.get("sha256") == card["sha256"]:
                 card["test"] = previous["test"]  # this checkpoint's one test evaluation, kept (not scored again)
-            runs.atomic_write_text(path, json.dumps(card, indent=1))
+            runs.write_model_card(run, card)
         rows = {split: {label: {o: float(np.mean(outcomes[(split, label)][o])) for o in objects}
                         for label in labels} for split, labels in scripted.items()}
         return cards, rows
@@ -198,18 +197,22 @@ def outcome_matrix(arm_cards: list[dict], objects=OBJECT_NAMES, split: str = "ev
     """(training runs, evaluation episodes) 0/1 outcomes of one arm's model cards on a split, objects after one
     another, runs in seed order (so two arms' matrices pair episode for episode)."""
     ordered = sorted(arm_cards, key=lambda c: c["seed"])
-    return np.array([np.concatenate([c[split]["outcomes"][o] for o in objects]) for c in ordered], float)
+    return np.array([outcome_row(c, objects, split) for c in ordered], float)
+
+
+def outcome_row(card: dict, objects=OBJECT_NAMES, split: str = "evaluation") -> np.ndarray:
+    """One model card's 0/1 outcomes on a split, objects after one another."""
+    return np.concatenate([card[split]["outcomes"][o] for o in objects]).astype(float)
 
 
 def paired_comparison(cards: list[dict], split: str = "evaluation") -> dict | None:
     """McNemar's test on the discordant episodes and two-level bootstrap intervals (``statistics``), when both
     arms have the same seeds and episodes; None otherwise."""
-    by_arm = {arm: [c for c in cards if c["arm"] == arm] for arm in runs.ARMS}
-    if sorted(c["seed"] for c in by_arm["touch"]) != sorted(c["seed"] for c in by_arm["no_touch"]) or not by_arm["touch"]:
+    by_arm = {arm: {c["seed"]: outcome_row(c, split=split) for c in cards if c["arm"] == arm} for arm in runs.ARMS}
+    if set(by_arm["touch"]) != set(by_arm["no_touch"]) or not by_arm["touch"] or \
+            len({row.shape for arm in runs.ARMS for row in by_arm[arm].values()}) != 1:
         return None
-    a, b = outcome_matrix(by_arm["touch"], split=split), outcome_matrix(by_arm["no_touch"], split=split)
-    if a.shape != b.shape:
-        return None
+    _, a, b = pair_by_seed(by_arm["touch"], by_arm["no_touch"])
     summary = paired_summary(a, b)
     return {**{k: summary[k] for k in ("a_only", "b_only", "p_exact")}, "touch": summary["a"],
             "no_touch": summary["b"], "difference": summary["difference"]}

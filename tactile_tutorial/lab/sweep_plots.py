@@ -23,7 +23,7 @@ def group_label(group: str) -> str:
 
 
 def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band: bool = True):
-    """Success against the evaluation noise level from a sweep's ``results.json`` (``sweeps.evaluate``): one curve
+    """Success against the evaluation noise level from a sweep's ``results.json`` (``sweeps.score``): one curve
     per arm and training group, with its Wilson band; groups as line styles, arms as colours. Returns ``ax``."""
     styles = ["-", "--", ":", "-."]
     levels = [float(level) for level in results["noise_scales"]]

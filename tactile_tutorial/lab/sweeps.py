@@ -57,6 +57,7 @@ from pathlib import Path
 from tactile_tutorial import seeds
 from tactile_tutorial.checks import check_choice, check_number, shown
 from tactile_tutorial.learn import checkpoints, records, runs, training
+from tactile_tutorial.learn.statistics import drop_difference_interval, pair_by_seed, paired_summary, success_cell
 from tactile_tutorial.learn.training import ARM_TUNING, TrainConfig
 
 BACKENDS = ("local", "ray")
@@ -234,7 +235,7 @@ def finished_at(spec: RunSpec, run: str | Path) -> bool:
     if not (run / runs.STATE).exists() or not (run / runs.MODEL_CARD).exists():
         return False
     state = runs.read_state(run)
-    card = json.loads((run / runs.MODEL_CARD).read_text())
+    card = runs.read_model_card(run)
     if state.get("steps", 0) < spec.steps or not same_config(state.get("config", {}), spec.config().to_json()):
         return False
     best = runs.checkpoint_dir(run, "best")
@@ -297,7 +298,7 @@ def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None =
             training.train(spec.config(), run, progress_bar=False)
             print(f"trained {spec.name}", flush=True)        # not the folder: it would name this machine's path
         card = training_card(run, Path(command_root) / spec.name if command_root else None)
-        runs.atomic_write_text(run / runs.MODEL_CARD, json.dumps(card, indent=1))
+        runs.write_model_card(run, card)
         return summarize(spec, run, started, trained=True)
     return summarize(spec, run, started, trained=False)
 
@@ -305,7 +306,7 @@ def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None =
 def summarize(spec: RunSpec, run: str | Path, started: float, trained: bool) -> dict:
     """A finished run's progress-line numbers, from the model card in its folder ``run``; ``trained``: whether
     this call trained it."""
-    card = json.loads((Path(run) / runs.MODEL_CARD).read_text())
+    card = runs.read_model_card(run)
     return {"name": spec.name, "arm": card["arm"], "seed": spec.seed, "steps": card["steps"],
             "steps_per_s": card["steps"] / max(card["wall_time_s"], 1e-9),
             "best_validation": card["best_validation_success"], "wall_time_s": card["wall_time_s"],
@@ -345,7 +346,7 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
     """Train every run of ``sweep`` not yet finished in ``root`` (finished ones are skipped here, before anything
     is sent anywhere); one progress line per run, "(finished before)" for those. Returns the summaries in the
     sweep's order (``"trained"``: whether this call trained the run)."""
-    from tactile_tutorial.lab.parallel import completed
+    from tactile_tutorial.lab.parallel import as_finished
 
     check_choice("run: backend", backend, list(BACKENDS))
     check_number("run: jobs", jobs, low=1, integer=True)
@@ -362,7 +363,7 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
             found = "finished before" if where[spec.name] == root / spec.name else f"included: {where[spec.name]}"
             log(progress_line(summaries[spec.name], len(summaries), len(specs)) + f" ({found})")
     if backend == "local":
-        for k, summary in completed([(train_one, (spec, str(root), named)) for spec in todo], jobs):
+        for k, summary in as_finished([(train_one, (spec, str(root), named)) for spec in todo], jobs):
             summaries[summary["name"]] = summary
             log(progress_line(summary, len(summaries), len(specs)))
     elif todo:
@@ -448,18 +449,16 @@ def evaluate_run_at(run_dir: str, noise_scale: float, trials: int, objects: list
     """A finished run's best checkpoint on ``trials`` seeds per object from ``seeds.SWEEP`` at ``noise_scale``, with
     the tactile sensing condition ``tactile_noise`` (None: clean sensors, also for a run trained with noisy ones):
     ``{object: [outcomes]}``."""
-    from tactile_tutorial.grasp.env import TactileGraspEnv
     from tactile_tutorial.lab.parallel import one_thread
     from tactile_tutorial.learn.evaluation import evaluate, load_policy
 
     one_thread()
     run = Path(run_dir)
     state = runs.read_state(run)
-    card = json.loads((run / runs.MODEL_CARD).read_text())
+    card = runs.read_model_card(run)
     config = state["config"]
     # the condition replaces whatever sensing the run trained with: "clean" (None) is no tactile noise at all
-    env_kwargs = {**records.run_env_kwargs(config), "noise_scale": noise_scale, "tactile_noise": tactile_noise}
-    env = TactileGraspEnv(object=list(objects), touch=config["touch"], **env_kwargs)
+    env = records.run_env(config, objects, noise_scale=noise_scale, tactile_noise=tactile_noise)
     model = load_policy(run / card["checkpoint"], env, expected_digest=card["sha256"])
     return evaluate(model, env, list(objects), n_trials=trials, seed=seeds.SWEEP)
 
@@ -502,22 +501,20 @@ def _cache_key(*parts) -> str:
     return json.dumps(parts, sort_keys=True, separators=(",", ":"))
 
 
-def evaluate(sweep: Sweep, root: str | Path, jobs: int = 2, log=print) -> dict:
+def score(sweep: Sweep, root: str | Path, jobs: int = 2, log=print) -> dict:
     """Score every finished run at every evaluation level (and sensing condition, touch runs only), and the
     baselines at every level, on the same ``seeds.SWEEP`` seeds; write ``results.json`` and ``results.md`` into
     ``root`` atomically; return the results. Outcomes already in ``root/evaluations.json`` are not played again
     (each new one is added to it as it finishes, so an interrupted evaluation keeps what it did). A run trained but
-shipped without its checkpoints (``trained_without_checkpoint``) is tabulated from those kept outcomes.
+    shipped without its checkpoints (``trained_without_checkpoint``) is tabulated from those kept outcomes.
 
     Per arm, training group (the grid point without arm and seed), condition and evaluation level: the pooled
     success with its Wilson interval and the per-seed means; per group (touch against no touch), the advantage
     with its two-level bootstrap interval and McNemar's paired p-value; with ``compare``, per arm, condition and
-    level, each group against the ``compare`` group, and the difference of their drops from clean sensing."""
-    import numpy as np
-
+    level, each group against the ``compare`` group, and the difference of their drops from clean sensing.
+    The three steps: ``_score_jobs`` plans what to play, ``_play`` plays what ``evaluations.json`` lacks, and
+    ``_tabulate`` turns the outcomes into the tables."""
     from tactile_tutorial.grasp.objects import OBJECT_NAMES
-    from tactile_tutorial.lab.parallel import completed
-    from tactile_tutorial.learn.statistics import drop_difference_interval, paired_summary, wilson_interval
 
     plan = _evaluation_plan(sweep)
     root = Path(root)
@@ -535,109 +532,17 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
     # eval_time_s sums the calls that scored something new since the outcomes began (kept across calls)
     previous = root / runs.RESULTS_JSON
     spent_before = json.loads(previous.read_text()).get("eval_time_s", 0.0) if cache and previous.exists() else 0.0
-    cards = {s.name: json.loads((where[s.name] / runs.MODEL_CARD).read_text()) for s in done}
-    digests = {name: card["sha256"] for name, card in cards.items()}
-    policy_jobs, needs = {}, {}          # cache key -> task, and -> the run it scores
-    for s in done:
-        for level in plan["noise_scales"]:
-            for label in conditions:
-                if label == "clean" or s.touch:
-                    key = _cache_key("policy", digests[s.name], level, conditions[label], plan["trials"], objects,
-                                     seeds.SWEEP)
-                    policy_jobs[key] = (evaluate_run_at, (str(where[s.name]), level, plan["trials"], objects,
-                                                          conditions[label]))
-                    needs[key] = s.name
-    # the baselines play the sweep's [env] with its physics step written in: their kept outcomes name the step
-    played = records.run_env_kwargs({"env_kwargs": sweep.env, "physics": records.physics_step(sweep.env)})
-    baseline_jobs = {_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP, played):
-                     (evaluate_baseline_at, (kind, level, plan["trials"], objects, played))
-                     for kind in plan["baselines"] for level in plan["noise_scales"]}
-    todo = [(key, task) for key, task in {**policy_jobs, **baseline_jobs}.items() if key not in cache]
+    cards = {s.name: runs.read_model_card(where[s.name]) for s in done}
+    keys, tasks, needs = _score_jobs(sweep, plan, done, where, cards, objects, conditions)
+    todo = [(key, task) for key, task in tasks.items() if key not in cache]
     unscorable = sorted({needs[key] for key, _ in todo if needs.get(key) in kept})
     if unscorable:
         raise FileNotFoundError(f"sweep {sweep.name!r}: runs {unscorable} in {root} were trained but their checkpoints "
                                 f"are not there and {EVALUATIONS} lacks outcomes this evaluation needs: train them "
                                 "again with `sweep` (the same command rebuilds the same runs), then evaluate")
     started = time.time()
-    for k, result in completed([task for _, task in todo], jobs):
-        cache[todo[k][0]] = result
-        runs.atomic_write_text(cache_path, json.dumps(cache, separators=(",", ":")))
-    table: dict = {}
-    for s in done:
-        for level in plan["noise_scales"]:
-            for label in conditions:
-                if label != "clean" and not s.touch:
-                    continue
-                result = cache[_cache_key("policy", digests[s.name], level, conditions[label], plan["trials"], objects,
-                                          seeds.SWEEP)]
-                cell = table.setdefault(runs.arm_name(s.touch), {}).setdefault(group_of(s, sweep.varied), {}) \
-                    .setdefault(label, {}).setdefault(str(level), {"seeds": [], "outcomes": []})
-                cell["seeds"].append(s.seed)
-                cell["outcomes"].append(np.concatenate([np.asarray(result[o], dtype=float) for o in objects]))
-    curves, advantage, contrasts, baselines = {}, {}, {}, {}
-    for arm, groups in table.items():
-        for group, by_condition in groups.items():
-            for label, levels in by_condition.items():
-                for level, cell in levels.items():
-                    matrix = np.array(cell["outcomes"])
-                    k, n = int(matrix.sum()), matrix.size
-                    low, high = wilson_interval(k, n)
-                    curves.setdefault(arm, {}).setdefault(group, {}).setdefault(label, {})[level] = {
-                        "success": k / n, "low": low, "high": high, "n": n, "seeds": cell["seeds"],
-                        "per_seed": matrix.mean(axis=1).tolist()}
-
-    def paired(cell_a: dict, cell_b: dict) -> dict | None:
-        a, b = dict(zip(cell_a["seeds"], cell_a["outcomes"])), dict(zip(cell_b["seeds"], cell_b["outcomes"]))
-        common = sorted(set(a) & set(b))          # runs paired by training seed
-        if not common:
-            return None
-        a, b = np.array([a[k] for k in common]), np.array([b[k] for k in common])
-        summary = paired_summary(a, b)
-        return {"seeds": common, "difference": float(a.mean() - b.mean()), "low": summary["difference"][0],
-                "high": summary["difference"][1], "p_mcnemar": summary["p_exact"], "a_only": summary["a_only"],
-                "b_only": summary["b_only"]}
-
-    for group, by_condition in table.get("touch", {}).items():
-        other = table.get("no_touch", {}).get(group, {}).get("clean", {})
-        for level, cell in by_condition["clean"].items():
-            row = paired(cell, other[level]) if level in other else None
-            if row is not None:
-                row["touch_only"], row["no_touch_only"] = row.pop("a_only"), row.pop("b_only")
-                advantage.setdefault(group, {})[level] = row
-    reference = plan["compare"]
-    for arm, groups in table.items():
-        if reference is None or reference not in groups:
-            continue
-        for group, by_condition in groups.items():
-            if group == reference:
-                continue
-            for label, levels in by_condition.items():
-                for level, cell in levels.items():
-                    base = groups[reference].get(label, {}).get(level)
-                    row = paired(cell, base) if base else None
-                    if row is None:
-                        continue
-                    clean_a, clean_b = by_condition["clean"].get(level), groups[reference]["clean"].get(level)
-                    if label != "clean" and clean_a and clean_b:
-                        def pick(c: dict, common=tuple(row["seeds"])) -> np.ndarray:
-                            return np.array([dict(zip(c["seeds"], c["outcomes"]))[k] for k in common])
-
-                        row["drop"] = float((pick(cell) - pick(clean_a)).mean())
-                        row["reference_drop"] = float((pick(base) - pick(clean_b)).mean())
-                        row["drop_difference"] = drop_difference_interval(pick(clean_a), pick(cell), pick(clean_b),
-                                                                          pick(base))
-                    contrasts.setdefault(arm, {}).setdefault(f"{group} vs {reference}", {}) \
-                        .setdefault(label, {})[level] = row
-    for kind in plan["baselines"]:
-        for level in plan["noise_scales"]:
-            result = cache[_cache_key("baseline", kind, level, plan["trials"], objects, seeds.SWEEP, played)]
-            k, n = sum(result["success"].values()), result["n"] * len(objects)
-            low, high = wilson_interval(k, n)
-            entry = {"success": k / n, "low": low, "high": high, "n": n,
-                     "per_object": {o: result["success"][o] / result["n"] for o in objects}}
-            if "probe_touched" in result:
-                entry["probe_touched"] = sum(result["probe_touched"].values()) / n
-            baselines.setdefault(kind, {})[str(level)] = entry
+    _play(todo, cache, cache_path, jobs)
+    curves, advantage, contrasts, baselines = _tabulate(plan, done, sweep.varied, keys, cache, objects, conditions)
     results = {"sweep": sweep.name, "grid": sweep.grid, "also": list(sweep.also), "objects": objects, "trials_per_object": plan["trials"],
                "seeds": seeds.describe(seeds.SWEEP, plan["trials"]), "noise_scales": plan["noise_scales"],
                "conditions": {k: v for k, v in conditions.items()}, "runs": [s.name for s in done],
@@ -651,6 +556,133 @@ shipped without its checkpoints (``trained_without_checkpoint``) is tabulated fr
     log(f"evaluated {len(done)} runs at {len(plan['noise_scales'])} levels ({len(todo)} new evaluations, "
         f"{time.time() - started:.0f} s); wrote {root / runs.RESULTS_JSON} and {runs.RESULTS_MD}")
     return results
+
+
+def _score_jobs(sweep: Sweep, plan: dict, done: list, where: dict, cards: dict, objects: list,
+                conditions: dict) -> tuple:
+    """What ``score`` plays: ``(keys, tasks, needs)``. ``keys(kind, ...)`` is the ``evaluations.json`` key of one
+    outcome (a run by its checkpoint's digest, or a baseline), ``tasks`` maps each key to its task for
+    ``parallel.as_finished``, ``needs`` a run's key to the run it scores."""
+    # the baselines play the sweep's [env] with its physics step written in: their kept outcomes name the step
+    played = records.run_env_kwargs({"env_kwargs": sweep.env, "physics": records.physics_step(sweep.env)})
+    digests = {name: card["sha256"] for name, card in cards.items()}
+
+    def keys(kind: str, name_or_kind: str, level: float, condition=None) -> str:
+        if kind == "policy":
+            return _cache_key("policy", digests[name_or_kind], level, condition, plan["trials"], objects, seeds.SWEEP)
+        return _cache_key("baseline", name_or_kind, level, plan["trials"], objects, seeds.SWEEP, played)
+
+    tasks, needs = {}, {}
+    for s in done:
+        for level in plan["noise_scales"]:
+            for label in conditions:
+                if label == "clean" or s.touch:
+                    key = keys("policy", s.name, level, conditions[label])
+                    tasks[key] = (evaluate_run_at, (str(where[s.name]), level, plan["trials"], objects,
+                                                    conditions[label]))
+                    needs[key] = s.name
+    for kind in plan["baselines"]:
+        for level in plan["noise_scales"]:
+            tasks[keys("baseline", kind, level)] = (evaluate_baseline_at, (kind, level, plan["trials"], objects, played))
+    return keys, tasks, needs
+
+
+def _play(todo: list, cache: dict, cache_path: Path, jobs: int) -> None:
+    """Play ``todo`` (``(key, task)`` pairs) on ``jobs`` processes, adding each outcome to ``cache`` and writing
+    ``evaluations.json`` as each finishes, so an interrupted evaluation keeps what it did."""
+    from tactile_tutorial.lab.parallel import as_finished
+
+    for k, result in as_finished([task for _, task in todo], jobs):
+        cache[todo[k][0]] = result
+        runs.atomic_write_text(cache_path, json.dumps(cache, separators=(",", ":")))
+
+
+def _tabulate(plan: dict, done: list, varied, keys, cache: dict, objects: list, conditions: dict) -> tuple:
+    """``score``'s tables from the outcomes: ``(curves, advantage, contrasts, baselines)``."""
+    import numpy as np
+
+    table: dict = {}
+    for s in done:
+        for level in plan["noise_scales"]:
+            for label in conditions:
+                if label != "clean" and not s.touch:
+                    continue
+                result = cache[keys("policy", s.name, level, conditions[label])]
+                cell = table.setdefault(runs.arm_name(s.touch), {}).setdefault(group_of(s, varied), {}) \
+                    .setdefault(label, {}).setdefault(str(level), {"seeds": [], "outcomes": []})
+                cell["seeds"].append(s.seed)
+                cell["outcomes"].append(np.concatenate([np.asarray(result[o], dtype=float) for o in objects]))
+    curves, advantage, baselines = {}, {}, {}
+    for arm, groups in table.items():
+        for group, by_condition in groups.items():
+            for label, levels in by_condition.items():
+                for level, cell in levels.items():
+                    matrix = np.array(cell["outcomes"])
+                    curves.setdefault(arm, {}).setdefault(group, {}).setdefault(label, {})[level] = {
+                        **success_cell(int(matrix.sum()), matrix.size), "seeds": cell["seeds"],
+                        "per_seed": matrix.mean(axis=1).tolist()}
+    for group, by_condition in table.get("touch", {}).items():
+        other = table.get("no_touch", {}).get(group, {}).get("clean", {})
+        for level, cell in by_condition["clean"].items():
+            row = _paired(cell, other[level]) if level in other else None
+            if row is not None:
+                row["touch_only"], row["no_touch_only"] = row.pop("a_only"), row.pop("b_only")
+                advantage.setdefault(group, {})[level] = row
+    for kind in plan["baselines"]:
+        for level in plan["noise_scales"]:
+            result = cache[keys("baseline", kind, level)]
+            n = result["n"] * len(objects)
+            entry = {**success_cell(sum(result["success"].values()), n),
+                     "per_object": {o: result["success"][o] / result["n"] for o in objects}}
+            if "probe_touched" in result:
+                entry["probe_touched"] = sum(result["probe_touched"].values()) / n
+            baselines.setdefault(kind, {})[str(level)] = entry
+    return curves, advantage, _contrasts(table, plan["compare"]), baselines
+
+
+def _paired(cell_a: dict, cell_b: dict) -> dict | None:
+    """Two cells of one level (``{"seeds", "outcomes"}``), their runs paired by training seed: the difference,
+    its two-level bootstrap interval and McNemar's one-sided p; None if no seed is in both."""
+    common, a, b = pair_by_seed(dict(zip(cell_a["seeds"], cell_a["outcomes"])),
+                                dict(zip(cell_b["seeds"], cell_b["outcomes"])))
+    if not common:
+        return None
+    summary = paired_summary(a, b)
+    return {"seeds": common, "difference": float(a.mean() - b.mean()), "low": summary["difference"][0],
+            "high": summary["difference"][1], "p_mcnemar": summary["p_exact"], "a_only": summary["a_only"],
+            "b_only": summary["b_only"]}
+
+
+def _contrasts(table: dict, reference: str | None) -> dict:
+    """Per arm, condition and level, each group against the ``reference`` group (``evaluate.compare``), and for a
+    sensing condition the difference of the two groups' drops from clean sensing."""
+    import numpy as np
+
+    contrasts = {}
+    for arm, groups in table.items():
+        if reference is None or reference not in groups:
+            continue
+        for group, by_condition in groups.items():
+            if group == reference:
+                continue
+            for label, levels in by_condition.items():
+                for level, cell in levels.items():
+                    base = groups[reference].get(label, {}).get(level)
+                    row = _paired(cell, base) if base else None
+                    if row is None:
+                        continue
+                    clean_a, clean_b = by_condition["clean"].get(level), groups[reference]["clean"].get(level)
+                    if label != "clean" and clean_a and clean_b:
+                        def pick(c: dict, common=tuple(row["seeds"])) -> np.ndarray:
+                            return np.array([dict(zip(c["seeds"], c["outcomes"]))[k] for k in common])
+
+                        row["drop"] = float((pick(cell) - pick(clean_a)).mean())
+                        row["reference_drop"] = float((pick(base) - pick(clean_b)).mean())
+                        row["drop_difference"] = drop_difference_interval(pick(clean_a), pick(cell), pick(clean_b),
+                                                                          pick(base))
+                    contrasts.setdefault(arm, {}).setdefault(f"{group} vs {reference}", {}) \
+                        .setdefault(label, {})[level] = row
+    return contrasts
 
 
 def markdown(results: dict) -> str:

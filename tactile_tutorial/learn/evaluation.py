@@ -22,7 +22,7 @@ from tactile_tutorial.grasp.env import TactileGraspEnv
 from tactile_tutorial.grasp.rollout import as_policy, idle_policy, rollout
 from tactile_tutorial.learn.records import recorded_step
 from tactile_tutorial.learn.runs import resolve_checkpoint
-from tactile_tutorial.learn.statistics import wilson_interval
+from tactile_tutorial.learn.statistics import success_cell
 
 PAPER_TABLE = {
     "touch": {"column": 0.95, "capsule": 0.96, "ellipsoid": 0.92, "sphere": 0.93},
@@ -152,9 +152,7 @@ def success_table(results: dict[str, dict[str, list[bool]]]) -> dict[str, dict[s
     for arm, per_object in results.items():
         table[arm] = {}
         for name, outcomes in per_object.items():
-            k, n = int(np.sum(outcomes)), len(outcomes)
-            low, high = wilson_interval(k, n)
-            table[arm][name] = {"rate": k / n, "low": low, "high": high, "n": n}
+            table[arm][name] = success_cell(int(np.sum(outcomes)), len(outcomes), rate="rate")
     return table
 
 

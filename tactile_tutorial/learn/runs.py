@@ -99,16 +99,30 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def read_state(run_dir: str | Path) -> dict:
-    """A run's ``state.json``; a clear error if the folder holds none."""
-    path = Path(run_dir) / STATE
+def _read_json(run_dir: str | Path, name: str, missing: str) -> dict:
+    """``run_dir/name`` parsed; a named error if it is absent (``missing`` says what to do) or not JSON."""
+    path = Path(run_dir) / name
     if not path.exists():
-        raise FileNotFoundError(f"{Path(run_dir)} holds no {STATE}: it is not a run folder written by "
-                                "`python -m tactile_tutorial train`")
+        raise FileNotFoundError(f"{Path(run_dir)} holds no {name}: {missing}")
     try:
         return json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path} is not valid JSON ({exc})") from None
+
+
+def read_state(run_dir: str | Path) -> dict:
+    """A run's ``state.json``; a clear error if the folder holds none."""
+    return _read_json(run_dir, STATE, "it is not a run folder written by `python -m tactile_tutorial train`")
+
+
+def read_model_card(run_dir: str | Path) -> dict:
+    """A run's ``model_card.json``; a clear error if the folder holds none or it is not JSON."""
+    return _read_json(run_dir, MODEL_CARD, "evaluate the run first (`python -m tactile_tutorial results` or `sweep`)")
+
+
+def write_model_card(run_dir: str | Path, card: dict) -> None:
+    """Write a run's ``model_card.json`` (atomically): the one writer of model cards."""
+    atomic_write_text(Path(run_dir) / MODEL_CARD, json.dumps(card, indent=1))
 
 
 def read_csv(path: str | Path) -> dict[str, np.ndarray]:
@@ -203,7 +217,7 @@ def load_runs(checkpoints: str | Path) -> tuple[dict, dict]:
                 if not (run / name).exists():
                     missing.append(str(run / name))
             if (run / MODEL_CARD).exists():
-                card = json.loads((run / MODEL_CARD).read_text())
+                card = read_model_card(run)
                 card["dir"] = run
                 cards[arm][seed] = card
     if missing:

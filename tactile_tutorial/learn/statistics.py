@@ -37,6 +37,13 @@ def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float,
     return max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half))
 
 
+def success_cell(successes: int, n: int, rate: str = "success") -> dict:
+    """One cell of a success table: ``{rate: successes / n, "low", "high": the Wilson interval, "n"}``; ``rate``
+    names the proportion's key (a model card's tables call it ``"rate"``, a sweep's ``"success"``)."""
+    low, high = wilson_interval(successes, n)
+    return {rate: successes / n, "low": low, "high": high, "n": n}
+
+
 def compare_arms(successes_a: int, n_a: int, successes_b: int, n_b: int) -> dict[str, float]:
     """Does arm a succeed more often than arm b? One-sided pooled z-test and Fisher's exact test."""
     from scipy.stats import fisher_exact, norm
@@ -172,6 +179,14 @@ def drop_difference_interval(clean_a, noisy_a, clean_b, noisy_b, n_boot: int = 1
         raise ValueError(f"clean_a {ca.shape}, noisy_a {na.shape}, clean_b {cb.shape} and noisy_b {nb.shape} are not "
                          "paired: allowed: each group's two arrays of one shape, all on the same evaluation seeds")
     return _two_level(na - ca, nb - cb, n_boot, level, seed)
+
+
+def pair_by_seed(a: dict, b: dict) -> tuple[list, np.ndarray, np.ndarray]:
+    """Two arms' outcomes paired by training seed: ``a`` and ``b`` map a seed to that run's 0/1 outcomes (one
+    array each, the same episodes); returns the seeds both hold, in order, and the two ``(runs, episodes)``
+    arrays in that order, ready for ``paired_summary``."""
+    common = sorted(set(a) & set(b))
+    return common, np.array([a[k] for k in common], float), np.array([b[k] for k in common], float)
 
 
 def paired_summary(outcomes_a, outcomes_b) -> dict:

@@ -12,10 +12,8 @@ import csv
 import dataclasses
 import inspect
 import json
-import os
 import platform
 import time
-from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,10 +26,9 @@ from tactile_tutorial.extras import require
 from tactile_tutorial.grasp.env import TactileGraspEnv
 from tactile_tutorial.grasp.objects import PAPER_OBJECTS, object_names
 from tactile_tutorial.grasp.rollout import idle_policy, rollout
-from tactile_tutorial.learn import runs
+from tactile_tutorial.learn import resume, runs
 from tactile_tutorial.learn.evaluation import LearnedPolicy, success_rates
-from tactile_tutorial.learn.records import (physics_step, recorded_step, run_env_kwargs, same_run_config,
-                                            with_legacy_fields)
+from tactile_tutorial.learn.records import physics_step, run_env, with_legacy_fields
 
 
 @dataclass(frozen=True)
@@ -283,151 +280,80 @@ def validate(policy, config: TrainConfig) -> dict[str, float]:
                          seeds.VALIDATION_STAGGER)
 
 
-STATS_WINDOW = 100
-"""episodes SB3 averages its rollout/* log over (its default)."""
-
-
-class RunExists(ValueError):
-    """``train`` was pointed at a folder that holds a run it must not overwrite."""
-
-
-def _scalar_json(value):
-    """A logger value as ``[type, value]``, so it is written back to progress.csv with the same text."""
-    kind = type(value).__name__ if isinstance(value, np.generic) else ("int" if isinstance(value, int) else "float")
-    return [kind, value.item() if isinstance(value, np.generic) else value]
-
-
-def _scalar(pair):
-    kind, value = pair
-    return getattr(np, kind)(value) if kind not in ("int", "float") else (int(value) if kind == "int" else float(value))
-
-
-class ProgressCSV:
-    """SB3's per-update log as ``progress.csv``, *appended* (SB3's own CSV writer erases the file when it
-    opens it, so a resumed run lost its history). New keys rewrite the header (sorted, so the columns are the
-    same in every process); values are written as SB3 writes them."""
-
-    def __init__(self, path: Path):
-        self.path = Path(path)
-        self.keys = self.path.read_text().split("\n", 1)[0].split(",") if self.path.exists() and \
-            self.path.stat().st_size else []
-
-    def write(self, key_values, key_excluded, step=0):
-        values = {k: v for k, v in key_values.items() if "csv" not in (key_excluded.get(k) or ())}
-        extra = sorted(set(values) - set(self.keys))
-        if extra:
-            lines = self.path.read_text().splitlines()[1:] if self.path.exists() else []
-            self.keys += extra
-            runs.atomic_write_text(self.path, "".join(line + "\n" for line in
-                                                      [",".join(self.keys)] + [row + "," * len(extra) for row in lines]))
-        cells = []
-        for key in self.keys:
-            value = values.get(key)
-            cells.append('"' + value.replace('"', '""') + '"' if isinstance(value, str) else
-                         "" if value is None else str(value))
-        with open(self.path, "a") as f:
-            f.write(",".join(cells) + "\n")
-
-    def close(self):
-        pass
-
-
-def _resumable(out: Path) -> dict | None:
-    """The state of a run folder that can be resumed, None for an empty or new folder; refuses the rest."""
-    legacy = [n for n in ("best.zip", "checkpoint.zip") if (out / n).exists()]
-    if legacy:
-        raise RunExists(f"{out} holds a run written by an older tactile_tutorial ({', '.join(legacy)}: SB3 zips, "
-                        "which unpickle on load); convert it with `python -m tactile_tutorial convert "
-                        f"{out}`, or train into a new folder, or pass overwrite=True (--overwrite) to start again")
-    if not (out / runs.STATE).exists():
-        if (out / runs.MODEL_CARD).exists():
-            raise RunExists(f"{out} holds a model card but no {runs.STATE}: it is not a run this version can "
-                            "resume; use a new folder or pass overwrite=True (--overwrite)")
-        if out.exists():
-            runs.clear_run(out)  # logs of a run killed before its first checkpoint: nothing was committed
-        return None
-    state = runs.read_state(out)
-    if not state.get("checkpoint") or "config" not in state:
-        raise RunExists(f"{out} holds a finished run without a resumable checkpoint (a shipped or converted run); "
-                        "use a new folder, or pass overwrite=True (--overwrite) to replace it")
-    return state
-
-
-def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, verbose: int = 0,
-          overwrite: bool = False):
-    """Train one arm into ``out_dir``, resuming from its last checkpoint if it holds one; returns the model.
-
-    A checkpoint (``checkpoints.write``) is taken at every ``checkpoint_every`` steps, after PPO's update, and
-    at the end: the weights, Adam, the normalisation statistics and everything a resumed run needs to continue
-    *exactly* (every training env's physics and RNG mid-episode, the torch and numpy RNGs, the pending log
-    values). ``state.json``, renamed into place last, points at the latest checkpoint and the best one; a kill
-    at any instant leaves the previous consistent state. A folder holding a run that cannot be resumed (a
-    finished or shipped one) is refused unless ``overwrite``.
-    """
-    from tactile_tutorial.learn import checkpoints
-
-    torch = require("torch", purpose="training PPO")
+def build_ppo(config: TrainConfig, verbose: int = 0):
+    """SB3's PPO over ``config.n_envs`` training envs (``make_env``) in one ``DummyVecEnv``, under a
+    ``VecNormalize`` if the config normalises anything. Returns ``(model, venv, vecnorm, monitors)``: ``vecnorm``
+    is the ``VecNormalize`` or None; ``monitors`` are the training envs' Monitors, whose envs a checkpoint keeps."""
     sb3 = require("stable_baselines3", purpose="training PPO")
-    PPO, BaseCallback = sb3.PPO, sb3.common.callbacks.BaseCallback
-    Logger, TensorBoard = sb3.common.logger.Logger, sb3.common.logger.TensorBoardOutputFormat
     DummyVecEnv, VecNormalize = sb3.common.vec_env.DummyVecEnv, sb3.common.vec_env.VecNormalize
-
-    torch.set_num_threads(1)  # with 2 threads and a second busy process PPO fell from 1,700 to 61 steps/s
-    out = Path(out_dir)
-    if overwrite and out.exists():
-        runs.clear_run(out)
-    saved = _resumable(out)
-    out.mkdir(parents=True, exist_ok=True)
-    if saved is not None and not same_run_config(saved["config"], config.to_json(), ignore=("total_steps",)):
-        asked = config.to_json()                       # it records its physics; an old record is 2 ms
-        before = {**saved["config"], "physics": recorded_step(saved["config"])}
-        differ = {k: (before.get(k), asked.get(k)) for k in sorted(set(asked) | set(before))
-                  if k != "total_steps" and before.get(k) != asked.get(k)}
-        raise ValueError(f"{out} holds a run with another config ({', '.join(f'{k}: saved {a!r}, asked {b!r}' for k, (a, b) in differ.items())}); "
-                         "use a new folder, the same config (only total_steps may change), or overwrite=True (--overwrite)")
     envs = DummyVecEnv([make_env(config, i) for i in range(config.n_envs)])
     envs.buf_infos = ShallowInfos(envs.buf_infos)
-    base_envs = list(envs.envs)   # the Monitors, whose envs a checkpoint snapshots
-    normalized = config.normalize_reward or config.normalize_observation  # a VecNormalize wraps the envs
+    monitors = list(envs.envs)
+    normalized = config.normalize_reward or config.normalize_observation
     venv = (VecNormalize(envs, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
                          gamma=config.gamma) if normalized else envs)
     policy_kwargs = dict(net_arch=list(config.net_arch), log_std_init=config.log_std_init)
     if config.mask_ignored_actions:
-        policy_kwargs.update(applied_actions(base_envs[0].unwrapped))
-    model = PPO(
+        policy_kwargs.update(applied_actions(monitors[0].unwrapped))
+    model = sb3.PPO(
         applied_actions_policy() if config.mask_ignored_actions else "MlpPolicy", venv, n_steps=config.n_steps,
         batch_size=config.batch_size, n_epochs=config.n_epochs,
         learning_rate=LinearSchedule(config.learning_rate), gamma=config.gamma, gae_lambda=config.gae_lambda,
         clip_range=config.clip_range, ent_coef=config.ent_coef, seed=config.seed, device="cpu",
         policy_kwargs=policy_kwargs, verbose=verbose,
-        stats_window_size=STATS_WINDOW,
+        stats_window_size=resume.STATS_WINDOW,
     )
-    vecnorm = venv if normalized else None
-    state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0, "versions": versions(), "checkpoint": None,
-             "best": None, "logs": {}}
-    sums = [dict() for _ in range(config.n_envs)]
-    pending = {}
-    if saved is not None:
-        state.update(saved)
-        saved_checkpoint = checkpoints.read(out / saved["checkpoint"], resume=True)
-        for name, rows in saved["logs"].items():  # rows written after the checkpoint are written again
-            if (out / name).exists():
-                runs.keep_rows(out / name, rows)
-        sums, pending = _restore(model, vecnorm, base_envs, saved_checkpoint)
-    state["config"] = config.to_json()
-    progress = type("ProgressWriter", (ProgressCSV, sb3.common.logger.KVWriter), {})(out / runs.PROGRESS)
-    logger = Logger(str(out), [progress, TensorBoard(str(out))])
-    model.set_logger(logger)
-    for key, pair in pending.get("values", {}).items():  # the last update's train/* values, not yet dumped
-        logger.name_to_value[key] = _scalar(pair)
-        if key in pending["counts"]:
-            logger.name_to_count[key] = pending["counts"][key]
-        if key in pending["excluded"]:
-            logger.name_to_excluded[key] = tuple(pending["excluded"][key] or ())
+    return model, venv, venv if normalized else None, monitors
+
+
+class Checkpointer:
+    """Takes a run's checkpoints: validate, write the checkpoint (``checkpoints.write``), then ``state.json`` (the
+    commit), then drop the checkpoints nothing points at. ``state`` is the run's state, updated in place."""
+
+    def __init__(self, config: TrainConfig, out: Path, model, venv, vecnorm, monitors, state: dict, sums: list):
+        self.config, self.out, self.model, self.venv, self.vecnorm = config, out, model, venv, vecnorm
+        self.monitors, self.state, self.sums = monitors, state, sums
+        self.started, self.base_wall = time.time(), state["wall_time"]
+
+    def __call__(self):
+        from tactile_tutorial.learn import checkpoints
+
+        torch = require("torch", purpose="training PPO")
+        config, out, model, state, vecnorm = self.config, self.out, self.model, self.state, self.vecnorm
+        state["steps"] = int(model.num_timesteps)
+        state["wall_time"] = self.base_wall + time.time() - self.started
+        folder = f"{runs.CHECKPOINTS}/{checkpoints.step_name(state['steps'])}"
+        if config.n_validation:
+            val = validate(LearnedPolicy(model.policy, vecnorm and checkpoints.Normalization.of(vecnorm)), config)
+            mean = float(np.mean(list(val.values())))
+            runs.append_csv(out / runs.VALIDATION, {"step": state["steps"], "mean": mean, **val})
+            if mean > state["best_validation"]:
+                state["best_validation"], state["best_step"], state["best"] = mean, state["steps"], folder
+        elif state["best"] is None or state.get("best_step") != state["steps"]:
+            state["best"], state["best_step"] = folder, state["steps"]  # no validation: the latest is the best
+        arrays, extra = resume.snapshot(model, self.monitors, self.sums)
+        meta = {"step": state["steps"], "config": state["config"], "versions": state["versions"],
+                "observation_shape": list(self.venv.observation_space.shape),
+                "action_shape": list(self.venv.action_space.shape)}
+        checkpoints.write(out / folder, meta, model.policy.state_dict(), model.policy.optimizer.state_dict(),
+                          vecnorm and checkpoints.Normalization.of(vecnorm), arrays, extra,
+                          {"torch": torch.get_rng_state()})
+        state["checkpoint"] = folder
+        state["logs"] = {name: runs.count_rows(out / name) for name in (runs.EPISODES, runs.VALIDATION, runs.PROGRESS)
+                         if (out / name).exists()}
+        runs.atomic_write_text(out / runs.STATE, json.dumps(state, indent=1))
+        runs.drop_unreferenced_checkpoints(out, state)
+
+
+def callbacks(out: Path, sums: list, checkpointer: Checkpointer, every: int) -> list:
+    """SB3 callbacks of a run: ``EpisodeLog`` sums every reward term per episode into ``sums`` and writes one row
+    of ``episodes.csv`` per finished episode; ``Checkpoints`` calls ``checkpointer`` when a multiple of ``every``
+    steps has passed, at the start of the next rollout: after PPO's update on the last one, so a resumed run
+    makes the same updates."""
+    BaseCallback = require("stable_baselines3", purpose="training PPO").common.callbacks.BaseCallback
+    state = checkpointer.state
 
     class EpisodeLog(BaseCallback):
-        """Sums every reward term per episode and writes one CSV row per finished episode."""
-
         def _on_training_start(self):
             self.file = open(out / runs.EPISODES, "a", newline="")
             self.writer = None
@@ -461,52 +387,64 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
         def _on_training_end(self):
             self.file.close()
 
-    started, base_wall = time.time(), state["wall_time"]
-
-    def checkpoint():
-        """Validate, write the checkpoint, then state.json (the commit), then drop unreferenced checkpoints."""
-        state["steps"] = int(model.num_timesteps)
-        state["wall_time"] = base_wall + time.time() - started
-        folder = f"{runs.CHECKPOINTS}/{checkpoints.step_name(state['steps'])}"
-        if config.n_validation:
-            val = validate(LearnedPolicy(model.policy, vecnorm and checkpoints.Normalization.of(vecnorm)), config)
-            mean = float(np.mean(list(val.values())))
-            runs.append_csv(out / runs.VALIDATION, {"step": state["steps"], "mean": mean, **val})
-            if mean > state["best_validation"]:
-                state["best_validation"], state["best_step"], state["best"] = mean, state["steps"], folder
-        elif state["best"] is None or state.get("best_step") != state["steps"]:
-            state["best"], state["best_step"] = folder, state["steps"]  # no validation: the latest is the best
-        arrays, extra = _snapshot(model, vecnorm, base_envs, sums)
-        meta = {"step": state["steps"], "config": state["config"], "versions": state["versions"],
-                "observation_shape": list(venv.observation_space.shape),
-                "action_shape": list(venv.action_space.shape)}
-        checkpoints.write(out / folder, meta, model.policy.state_dict(), model.policy.optimizer.state_dict(),
-                          vecnorm and checkpoints.Normalization.of(vecnorm), arrays, extra,
-                          {"torch": torch.get_rng_state()})
-        state["checkpoint"] = folder
-        state["logs"] = {name: runs.count_rows(out / name) for name in (runs.EPISODES, runs.VALIDATION, runs.PROGRESS)
-                         if (out / name).exists()}
-        runs.atomic_write_text(out / runs.STATE, json.dumps(state, indent=1))
-        runs.drop_unreferenced_checkpoints(out, state)
-
     class Checkpoints(BaseCallback):
-        """Checkpoint when a multiple of ``checkpoint_every`` steps has passed, at the start of the next rollout:
-        after PPO's update on the last one, so a resumed run makes the same updates."""
-
         def _on_step(self):
             return True
 
         def _on_rollout_start(self):
-            if self.num_timesteps // config.checkpoint_every > state["steps"] // config.checkpoint_every:
-                checkpoint()
+            if self.num_timesteps // every > state["steps"] // every:
+                checkpointer()
 
+    return [EpisodeLog(), Checkpoints()]
+
+
+def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, verbose: int = 0,
+          overwrite: bool = False):
+    """Train one arm into ``out_dir``, resuming from its last checkpoint if it holds one; returns the model.
+
+    A checkpoint (``checkpoints.write``) is taken at every ``checkpoint_every`` steps, after PPO's update, and
+    at the end: the weights, Adam, the normalisation statistics and everything a resumed run needs to continue
+    *exactly* (``learn.resume``: every training env's physics and RNG mid-episode, the torch and numpy RNGs, the
+    pending log values). ``state.json``, renamed into place last, points at the latest checkpoint and the best
+    one; a kill at any instant leaves the previous consistent state. A folder holding a run that cannot be
+    resumed (a finished or shipped one) is refused unless ``overwrite``.
+    """
+    from tactile_tutorial.learn import checkpoints
+
+    torch = require("torch", purpose="training PPO")
+    sb3 = require("stable_baselines3", purpose="training PPO")
+    torch.set_num_threads(1)  # with 2 threads and a second busy process PPO fell from 1,700 to 61 steps/s
+    out = Path(out_dir)
+    if overwrite and out.exists():
+        runs.clear_run(out)
+    saved = resume.resumable_state(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if saved is not None:
+        resume.check_same_run(out, saved, config.to_json())
+    model, venv, vecnorm, monitors = build_ppo(config, verbose)
+    state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0, "versions": versions(), "checkpoint": None,
+             "best": None, "logs": {}}
+    sums, pending = [dict() for _ in range(config.n_envs)], {}
+    if saved is not None:
+        state.update(saved)
+        saved_checkpoint = checkpoints.read(out / saved["checkpoint"], resume=True)
+        for name, rows in saved["logs"].items():  # rows written after the checkpoint are written again
+            if (out / name).exists():
+                runs.keep_rows(out / name, rows)
+        sums, pending = resume.restore(model, vecnorm, monitors, saved_checkpoint)
+    state["config"] = config.to_json()
+    progress = type("ProgressWriter", (resume.ProgressCSV, sb3.common.logger.KVWriter), {})(out / runs.PROGRESS)
+    logger = sb3.common.logger.Logger(str(out), [progress, sb3.common.logger.TensorBoardOutputFormat(str(out))])
+    model.set_logger(logger)
+    resume.restore_pending_log(logger, pending)
+    checkpointer = Checkpointer(config, out, model, venv, vecnorm, monitors, state, sums)
     remaining = config.total_steps - state["steps"]
     if remaining > 0:
         # one learn() call, so the linear learning-rate decay runs over the whole run (also when resumed)
-        model.learn(remaining, callback=[EpisodeLog(), Checkpoints()], reset_num_timesteps=False,
-                    progress_bar=progress_bar)
+        model.learn(remaining, callback=callbacks(out, sums, checkpointer, config.checkpoint_every),
+                    reset_num_timesteps=False, progress_bar=progress_bar)
         if model.num_timesteps > state["steps"]:
-            checkpoint()
+            checkpointer()
     venv.close()
     return model
 
@@ -527,7 +465,7 @@ def convert_run(run_dir: str | Path) -> Path:
     if not legacy.exists():
         raise FileNotFoundError(f"{run_dir} holds no best.zip: nothing to convert")
     config = TrainConfig.from_json(state["config"])
-    env = TactileGraspEnv(object=list(config.objects), touch=config.touch, **run_env_kwargs(state["config"]))
+    env = run_env(state["config"], objects=config.objects)
     folder = f"{runs.CHECKPOINTS}/{checkpoints.step_name(state['best_step'])}"
     meta = {"step": state["best_step"], "config": state["config"], "versions": state["versions"],
             "observation_shape": list(env.observation_space.shape), "action_shape": list(env.action_space.shape)}
@@ -537,58 +475,6 @@ def convert_run(run_dir: str | Path) -> Path:
     for name in ("best.zip", "best_vecnormalize.pkl", "checkpoint.zip", "vecnormalize.pkl"):
         (run_dir / name).unlink(missing_ok=True)
     return run_dir / folder
-
-
-# SB3 keeps a run's place in its stream of rollouts in attributes it offers no public API for; these two
-# functions are the one place that reads and writes them (the rest of the package never touches SB3's state).
-def _snapshot(model, vecnorm, base_envs, sums) -> tuple[dict, dict]:
-    """What a resumed run needs beyond the weights: arrays (``resume.npz``) and JSON (``resume.json``)."""
-    import random
-
-    kind, keys, pos, has_gauss, gauss = np.random.get_state()
-    arrays = {"last_obs": np.asarray(model._last_obs), "last_episode_starts": np.asarray(model._last_episode_starts),
-              "numpy_keys": keys}
-    logger = model.logger
-    extra = {"num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates),
-             "numpy_rng": [kind, int(pos), int(has_gauss), float(gauss)], "python_rng": _jsonable(random.getstate()),
-             "envs": [monitor.unwrapped.get_state() for monitor in base_envs],
-             "monitor_rewards": [[float(r) for r in monitor.rewards] for monitor in base_envs],
-             "episode_sums": sums, "ep_info_buffer": [{k: float(v) for k, v in e.items()} for e in model.ep_info_buffer],
-             "ep_success_buffer": [bool(v) for v in model.ep_success_buffer],
-             "logger": {"values": {k: _scalar_json(v) for k, v in logger.name_to_value.items()},
-                        "counts": dict(logger.name_to_count), "excluded": dict(logger.name_to_excluded)}}
-    return arrays, extra
-
-
-def _restore(model, vecnorm, base_envs, saved) -> tuple[list, dict]:
-    import random
-
-    torch = require("torch", purpose="resuming training")
-    model.policy.load_state_dict(saved["policy"])
-    model.policy.optimizer.load_state_dict(saved["optimizer"])
-    if vecnorm is not None:
-        saved["normalization"].restore(vecnorm)
-    extra, arrays = saved["resume_json"], saved["resume_arrays"]
-    model.num_timesteps, model._n_updates = extra["num_timesteps"], extra["n_updates"]
-    model._last_obs, model._last_episode_starts = arrays["last_obs"], arrays["last_episode_starts"]
-    for monitor, env_state, rewards in zip(base_envs, extra["envs"], extra["monitor_rewards"]):
-        monitor.unwrapped.set_state(env_state)
-        monitor.rewards, monitor.needs_reset = list(rewards), False
-    model.ep_info_buffer = deque(extra["ep_info_buffer"], maxlen=STATS_WINDOW)
-    model.ep_success_buffer = deque(extra["ep_success_buffer"], maxlen=STATS_WINDOW)
-    kind, pos, has_gauss, gauss = extra["numpy_rng"]
-    np.random.set_state((kind, arrays["numpy_keys"], pos, has_gauss, gauss))
-    random.setstate(_tupled(extra["python_rng"]))
-    torch.set_rng_state(saved["rng"]["torch"])
-    return extra["episode_sums"], extra["logger"]
-
-
-def _jsonable(value):
-    return [_jsonable(v) for v in value] if isinstance(value, (tuple, list)) else value
-
-
-def _tupled(value):
-    return tuple(_tupled(v) for v in value) if isinstance(value, list) else value
 
 
 class LinearSchedule:

@@ -56,7 +56,6 @@ def rig_spec(design, indenter_radius: float = INDENTER_RADIUS, timestep: float =
     for axis, name in ((0, "x"), (1, "y"), (2, "z")):
         direction = [0.0, 0.0, 0.0]
         direction[axis] = 1.0
-        ref = float(offset[axis]) if axis < 2 else 0.0
         indenter.add_joint(name=f"indenter_{name}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=direction,
                            damping=20.0)                  # implicit in Euler: stable at any step
         if axis < 2:

@@ -1,10 +1,12 @@
-"""Shared comparison and reporting for the exercise checkers."""
+"""Shared comparison and reporting for the exercise checkers: ``report`` prints and returns a verdict,
+``compare`` runs the reader's function against a reference, ``run_cases`` runs named cases, and
+``scalar_judgement`` judges one number."""
 from __future__ import annotations
 
 import numpy as np
 
 
-def _report(name: str, failures: list[str]) -> bool:
+def report(name: str, failures: list[str]) -> bool:
     if failures:
         print(f"{name}: not yet. " + "; ".join(failures[:3]))
         return False
@@ -12,7 +14,7 @@ def _report(name: str, failures: list[str]) -> bool:
     return True
 
 
-def _compare(name, fn, reference, cases, rtol=1e-6, atol=1e-12) -> bool:
+def compare(name, fn, reference, cases, rtol=1e-6, atol=1e-12) -> bool:
     """Run ``fn`` and ``reference`` on each argument tuple in ``cases`` and compare the results."""
     failures = []
     for args in cases:
@@ -24,7 +26,7 @@ def _compare(name, fn, reference, cases, rtol=1e-6, atol=1e-12) -> bool:
         want = reference(*args)
         if not _close(got, want, rtol, atol):
             failures.append(f"{name}{args} returned {got!r}, expected {want!r}")
-    return _report(name, failures)
+    return report(name, failures)
 
 
 def _close(got, want, rtol, atol) -> bool:
@@ -39,7 +41,7 @@ def _close(got, want, rtol, atol) -> bool:
     return got.shape == np.shape(want) and bool(np.allclose(got, want, rtol=rtol, atol=atol))
 
 
-def _check_cases(label: str, cases: dict, call, judge) -> bool:
+def run_cases(label: str, cases: dict, call, judge) -> bool:
     """Run the reader's ``call(*args)`` on each named case; ``judge(name, args, got)`` returns ``None`` when
     the result is right, else what is wrong (with a hint). A raising ``call`` is reported, never a crash."""
     failures = []
@@ -55,10 +57,10 @@ def _check_cases(label: str, cases: dict, call, judge) -> bool:
             problem = f"returned {got!r}, which cannot be compared with the answer ({type(exc).__name__}: {exc})"
         if problem:
             failures.append(f"{name}: {problem}")
-    return _report(label, failures)
+    return report(label, failures)
 
 
-def _scalar_judgement(name: str, got, want: float, name_hints=(), not_a_number_hint: str = ""):
+def scalar_judgement(name: str, got, want: float, name_hints=(), not_a_number_hint: str = ""):
     """A judge's answer for a scalar exercise: ``None`` when ``got`` is one number close to ``want``, else
     what is wrong, with the hint of the first ``(substring, hint)`` in ``name_hints`` found in the case's
     name, or ``not_a_number_hint`` when ``got`` is not a single number."""
