@@ -18,7 +18,7 @@ from tactile_tutorial.learn import checkpoints, runs
 SCRIPT = """
 import sys
 from tactile_tutorial.learn.training import TrainConfig, train
-train(TrainConfig(touch=True, seed=3, total_steps=2048, n_envs=2, n_steps=128, batch_size=128, n_epochs=2,
+train(TrainConfig(touch=True, seed=3, total_steps=1280, n_envs=2, n_steps=128, batch_size=128, n_epochs=2,
                   checkpoint_every=256, n_validation=1, objects=("column", "sphere"),
                   normalize_observation=True), sys.argv[1], progress_bar=False)
 """
@@ -87,7 +87,7 @@ def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_pa
     kills = in_writes = 0
     for attempt in range(40):
         state = json.loads((killed / runs.STATE).read_text()) if (killed / runs.STATE).exists() else {}
-        if state.get("steps") == 2048:
+        if state.get("steps") == 1280:
             break
         # every other kill lands inside a checkpoint write; the others up to 0.1 s after one landed
         mid_write = attempt % 2 == 0

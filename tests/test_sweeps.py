@@ -4,12 +4,16 @@ finished run is skipped), the Ray backend on a real local Ray instance gives the
 import json
 import os
 import shutil
+import tomllib
 from pathlib import Path
 
 os.environ.setdefault("TACTILE_TUTORIAL_FAST", "1")
 
 import tactile_tutorial  # noqa: E402, F401
 import pytest  # noqa: E402
+
+# one worker runs this module, so the tiny sweep (its fixture) is trained once
+pytestmark = pytest.mark.xdist_group("tiny_sweep")
 
 from tactile_tutorial.learn import runs  # noqa: E402
 from tactile_tutorial import seeds
@@ -18,6 +22,7 @@ from tactile_tutorial.lab.cli import main  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
 TINY = ROOT / "sweeps" / "tiny.toml"
+TINY_FILE = tomllib.loads(TINY.read_text())
 
 
 def test_the_grid_expands_to_one_named_run_per_point_with_the_arms_tuning():
@@ -71,7 +76,7 @@ def outcomes_of(folder: Path) -> dict:
     return out
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")     # session: a module fixture is set up again when xdist interleaves modules
 def local_sweep(tmp_path_factory):
     root = tmp_path_factory.mktemp("sweep") / "tiny"
     lines = []
@@ -88,7 +93,7 @@ def test_the_local_backend_trains_every_run_with_a_model_card_and_a_progress_lin
     for spec in sweep.runs:
         assert sweeps.finished(spec, root)
         card = json.loads((root / spec.name / runs.MODEL_CARD).read_text())
-        assert card["steps"] >= 4096 and card["sha256"] and card["command"].startswith("python -m tactile_tutorial train")
+        assert card["steps"] >= TINY_FILE["steps"] and card["sha256"] and card["command"].startswith("python -m tactile_tutorial train")
         assert f"--out {root / spec.name} " in card["command"] + " "          # the folder as the sweep was given it
 
 
@@ -144,8 +149,8 @@ def test_the_ray_backend_on_a_local_ray_instance_gives_the_local_backends_runs(l
 def test_an_include_folder_stands_for_the_grid_points_it_already_holds(local_sweep, tmp_path):
     root, _, _ = local_sweep
     tiny = sweeps.load(TINY)
-    config = {"steps": 4096, "grid": {"touch": [True], "seed": [0], "noise_scale": [1.0, 2.0]},
-              "train": {"checkpoint_every": 4096, "n_validation": 2}, "include": [str(root)]}
+    config = {"steps": TINY_FILE["steps"], "grid": {"touch": [True], "seed": [0], "noise_scale": [1.0, 2.0]},
+              "train": TINY_FILE["train"], "include": [str(root)]}
     where = sweeps.locate(sweeps.expand(config, name="inc"), tmp_path / "elsewhere")
     # noise_scale 1.0 is the env's default: the tiny sweep's touch run (env_kwargs {}) is that grid point
     assert where == {"touch_seed0_noise_scale1.0": root / "touch_seed0"}
@@ -168,8 +173,8 @@ def test_evaluate_keeps_its_outcomes_scores_baselines_and_contrasts_groups(local
         state = json.loads((folder / f"touch_seed0_n_validation{n}" / runs.STATE).read_text())
         state["config"]["n_validation"] = n
         (folder / f"touch_seed0_n_validation{n}" / runs.STATE).write_text(json.dumps(state))
-    config = {"steps": 4096, "grid": {"touch": [True], "seed": [0], "n_validation": [2, 3]},
-              "train": {"checkpoint_every": 4096},
+    config = {"steps": TINY_FILE["steps"], "grid": {"touch": [True], "seed": [0], "n_validation": [2, 3]},
+              "train": {k: v for k, v in TINY_FILE["train"].items() if k != "n_validation"},
               "evaluate": {"noise_scales": [1.0], "trials": 3, "objects": ["sphere"], "baselines": ["floor", "oracle"],
                            "compare": "n_validation=2", "conditions": {"dead_30": {"dead_fraction": 0.3}}}}
     sweep = sweeps.expand(config, name="pair")
