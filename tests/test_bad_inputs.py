@@ -272,6 +272,87 @@ def q(text: str) -> str:
     return re.escape(text)
 
 
+# --- run folders and records, doctored in a scratch copy of a shipped run ----------------------------------
+SHIPPED = ROOT / "assets" / "checkpoints" / "touch_seed0"
+TINY_SWEEP = ROOT / "sweeps" / "tiny.toml"
+TRAIN_NO_OUT = ("train", "--touch", "on")
+
+
+def long_sweep():
+    """A sweep whose grid values name a run folder longer than a file name's 255 bytes."""
+    terms = ("contact", "hand_displacement", "finger_deviation", "object_position", "object_orientation", "lift",
+             "success")
+    return sweeps.expand({"steps": 256, "grid": {"touch": [True], "seed": [0], "reward": [
+        {"scales": {t: 1.0 for t in terms}}, {"scales": {t: 1.0 + 1e-13 for t in terms}}],
+        "tactile_noise": [{"force_sigma": 0.1 + 1e-13}, {"force_sigma": 0.2 + 1e-13}]}}, name="long")
+
+
+def read_doctored(name: str, change):
+    """``runs.read_state`` / ``read_model_card`` of a copy of the shipped run whose ``name`` is ``change(record)``."""
+    import shutil
+
+    from tactile_tutorial.learn import runs
+
+    with tempfile.TemporaryDirectory() as scratch:
+        run = Path(scratch) / "run"
+        run.mkdir()
+        for file in ("state.json", "model_card.json"):
+            shutil.copy(SHIPPED / file, run / file)
+        (run / name).write_text(json.dumps(change(json.loads((run / name).read_text()))))
+        return (runs.read_state if name == "state.json" else runs.read_model_card)(run)
+
+
+def verify_doctored(change):
+    """``checkpoints.verify`` of a copy of the shipped best checkpoint whose manifest is ``change(manifest)``, or
+    a link to /dev/zero (``change`` None)."""
+    import shutil
+
+    from tactile_tutorial.learn import checkpoints, runs
+
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch) / "step"
+        shutil.copytree(runs.checkpoint_dir(SHIPPED, "best"), folder)
+        manifest = folder / checkpoints.MANIFEST
+        if change is None:
+            manifest.unlink()
+            manifest.symlink_to("/dev/zero")
+        else:
+            manifest.write_text(json.dumps(change(json.loads(manifest.read_text()))))
+        return checkpoints.verify(folder)
+
+
+def include_doctored():
+    """``sweeps.locate`` of a sweep whose include folder holds a run with a state.json that is a list."""
+    with tempfile.TemporaryDirectory() as scratch:
+        run = Path(scratch) / "runs" / "touch_seed0"
+        run.mkdir(parents=True)
+        (run / "model_card.json").write_text((SHIPPED / "model_card.json").read_text())
+        (run / "state.json").write_text("[1]")
+        sweep = sweeps.expand({"grid": {"touch": [True], "seed": [0]}, "include": [str(run.parent)]}, name="inc")
+        return sweeps.locate(sweep, Path(scratch) / "out")
+
+
+def train_into_foreign():
+    """``train`` into a folder holding a file no run writes (which must survive)."""
+    from tactile_tutorial.learn.training import train
+
+    with tempfile.TemporaryDirectory() as scratch:
+        (Path(scratch) / "notes.txt").write_text("mine")
+        try:
+            return train(TrainConfig(total_steps=256, n_envs=2, n_steps=128, batch_size=128), scratch)
+        finally:
+            assert (Path(scratch) / "notes.txt").read_text() == "mine"
+
+
+def train_into_locked():
+    """``train`` into a folder whose lock another writer holds."""
+    from tactile_tutorial.learn import runs
+    from tactile_tutorial.learn.training import train
+
+    with tempfile.TemporaryDirectory() as scratch, runs.locked(scratch):
+        return train(TrainConfig(total_steps=256, n_envs=2, n_steps=128, batch_size=128), scratch)
+
+
 # ----------------------------------------------------------------------------------------------- the table
 E = functools.partial(TactileGraspEnv, object="sphere")
 T = "tactile_tutorial/learn/training.py (another change)"
@@ -700,6 +781,49 @@ CASES: list[Case] = [Case(*row) for row in [
     ("tt.budget(full=nan, fast=1)", lambda: tt.budget(full=NAN, fast=1), ValueError, q("budget: full=nan, fast=1 are invalid")),
     ("tt.budget(full=1, fast=1, name=3)", lambda: tt.budget(full=1, fast=1, name=3), ValueError, q("budget: name=3 is invalid")),
     ("tt.budget(full=1, fast=1, verbose='no')", lambda: tt.budget(full=1, fast=1, verbose="no"), ValueError, q("budget: verbose='no' is invalid")),
+    # --- library edges: empty inputs, foreign data, absurd sizes -----------------------------------------
+    ("TactileReader(model).read(None)", lambda: tt.TactileReader(pad_model()[0]).read(None), TypeError, q("TactileReader('pad').read: data=None is invalid: allowed: a mujoco.MjData")),
+    ("TactileReader(model).read(data of another model)", lambda: tt.TactileReader(pad_model()[0]).read(small_pad_model()[1]), ValueError, q("TactileReader('pad').read: data is invalid: it was made for another model") + ".*" + q("allowed: mujoco.MjData(model) of this model")),
+    ("TactileReader(model).read_shear(None)", lambda: tt.TactileReader(pad_model()[0]).read_shear(None), TypeError, q("TactileReader('pad').read_shear: data=None is invalid")),
+    ("load_policy(a shipped run, None)", lambda: module("learn.evaluation").load_policy("assets/checkpoints/touch_seed0", None), TypeError, q("load_policy: env=None is invalid: allowed: a TactileGraspEnv (or a wrapper of one)")),
+    ("load_policy(a shipped run, env, expected_digest=123)", lambda: module("learn.evaluation").load_policy("assets/checkpoints/touch_seed0", env(), expected_digest=123), ValueError, q("load_policy: expected_digest=123 is invalid: allowed: None or a sha256 digest, 64 hex digits")),
+    ("load_policy(a shipped run, env, other_physics='yes')", lambda: module("learn.evaluation").load_policy("assets/checkpoints/touch_seed0", env(), other_physics="yes"), ValueError, q("load_policy: other_physics='yes' is invalid: allowed: True or False")),
+    ("env.set_state({})", lambda: E().set_state({}), ValueError, q("set_state: state={} is invalid: missing keys ['started', 'rng']; allowed: a dict from env.get_state()")),
+    ("env.set_state({'started': True, 'rng': ...}) (an episode's keys missing)", lambda: (lambda e: e.set_state({"started": True, "rng": e.np_random.bit_generator.state}))(E()), ValueError, q("missing keys ['object', 'physics', 'step', 'held', 'estimate'")),
+    ("env.set_state(None)", lambda: E().set_state(None), TypeError, q("set_state: state=None is invalid: allowed: a dict from env.get_state()")),
+    ("bootstrap_interval(outcomes, seed=-1)", lambda: statistics.bootstrap_interval(np.ones((2, 5)), seed=-1), ValueError, q("bootstrap_interval: seed=-1 is invalid: allowed: an integer >= 0")),
+    ("bootstrap_interval(outcomes, n_boot=10**10)", lambda: statistics.bootstrap_interval(np.ones((2, 5)), n_boot=10**10), ValueError, q("bootstrap_interval: n_boot=10000000000 is invalid: allowed: an integer >= 100 and <= 1,000,000")),
+    ("drop_difference_interval(..., seed=None)", lambda: statistics.drop_difference_interval(*[np.ones((2, 5))] * 4, seed=None), ValueError, q("drop_difference_interval: seed=None is invalid")),
+    ("moving_average([], 3)", lambda: learning_curves.moving_average([], 3), ValueError, q("moving_average: x of shape (0,) is invalid: allowed: a 1-D array of at least one number")),
+    ("seed_curves([{}])", lambda: learning_curves.seed_curves([{}]), ValueError, q("seed_curves: runs[0]={} is invalid: allowed: a run of runs.load_logs whose 'episodes' log holds")),
+    ("TactileGraspEnv(probe_steps=10**9)", lambda: E(probe_steps=10**9), ValueError, q("probe_steps=1000000000 is invalid: allowed: an integer >= 0 and <= 975 (an episode's phases take at most MAX_EPISODE_STEPS = 1000 control steps")),
+    ("TactileGraspEnv(hand={'sensor': {'rows': 10}}) (longer than the fingertip)", lambda: E(hand={"sensor": {"rows": 10}}), ValueError, q("HandConfig.sensor: rows=10 at pitch=0.0045 is invalid on this hand: the pad would be 45 mm long") + ".*" + q("allowed: at most 8 rows and 5 columns at this 4.5 mm pitch")),
+    ("TactileGraspEnv(hand={'sensor': {'cols': 6}}) (two fingers' pads overlap)", lambda: E(hand={"sensor": {"cols": 6}}), ValueError, q("HandConfig.sensor: cols=6 at pitch=0.0045 is invalid on this hand") + ".*overlap.*" + q("at most 8 rows and 5 columns")),
+    ("TactileGraspEnv(reward={'contact': 1e308})", lambda: E(reward={"contact": 1e308}), ValueError, q("RewardConfig.scales['contact']=1e+308 is invalid: allowed: a finite number >= -1e+06 and <= 1e+06")),
+    ("RewardConfig(scales={'success': -1e308})", lambda: reward.RewardConfig(scales={"success": -1e308}), ValueError, q("RewardConfig.scales['success']=-1e+308 is invalid")),
+    ("TactileGraspEnv(tactile_noise={'force_sigma': 1e308})", lambda: E(tactile_noise={"force_sigma": 1e308}), ValueError, q("TactileNoise.force_sigma=1e+308 is invalid: allowed: a finite number >= 0 and <= 100")),
+    ("TactileNoise(gain_sigma=1e308)", lambda: noise.TactileNoise(gain_sigma=1e308), ValueError, q("TactileNoise.gain_sigma=1e+308 is invalid: allowed: a finite number >= 0 and <= 100")),
+    ("tactile_heatmap(ax, np.zeros((0, 0)))", lambda: (lambda p: p.tactile_heatmap(p.plt.figure().add_subplot(), np.zeros((0, 0))))(module("show.plots")), ValueError, q("tactile_heatmap: image of shape (0, 0) is invalid: allowed: a 2-D tactile image (rows, cols)")),
+    ("tactile_heatmap(ax, [])", lambda: (lambda p: p.tactile_heatmap(p.plt.figure().add_subplot(), []))(module("show.plots")), ValueError, q("tactile_heatmap: image of shape (0,) is invalid")),
+    ("heatmap_grid({})", lambda: module("show.plots").heatmap_grid({}), ValueError, q("heatmap_grid: grid={} is invalid: allowed: a non-empty dict of row title -> {column title -> 2-D tactile image}")),
+    ("heatmap_grid(rows with other columns)", lambda: module("show.plots").heatmap_grid({"a": {"x": np.ones((2, 2))}, "b": {"y": np.ones((2, 2))}}), ValueError, q("heatmap_grid: grid['b'] has the columns ['y']: allowed: the same column titles in every row, ['x']")),
+    ("heatmap_row({})", lambda: module("show.plots").heatmap_row({}), ValueError, q("heatmap_row: images={} is invalid: allowed: a non-empty dict of title -> 2-D tactile image")),
+    ("heatmap_row({'a': np.zeros((0, 0))})", lambda: module("show.plots").heatmap_row({"a": np.zeros((0, 0))}), ValueError, q("heatmap_row: images['a'] of shape (0, 0) is invalid")),
+    ("frames_and_heatmaps({}, {})", lambda: module("show.plots").frames_and_heatmaps({}, {}), ValueError, q("frames_and_heatmaps: images={} is invalid: allowed: a non-empty dict")),
+    ("frames_and_heatmaps({}, {'a': image}) (no frame for 'a')", lambda: module("show.plots").frames_and_heatmaps({}, {"a": np.ones((3, 5))}), ValueError, q("frames_and_heatmaps: frames={} is invalid: allowed: a dict of the titles of images ['a']")),
+    ("heatmap_rgb(np.zeros((0, 0)), 1.0, 10)", lambda: module("show.plots").heatmap_rgb(np.zeros((0, 0)), 1.0, 10), ValueError, q("heatmap_rgb: image of shape (0, 0) is invalid")),
+    ("heatmap_rgb(3x5 image, 1.0, height=0)", lambda: module("show.plots").heatmap_rgb(np.ones((3, 5)), 1.0, 0), ValueError, q("heatmap_rgb: height=0 is invalid: allowed: an integer >= 3")),
+    ("side_by_side()", lambda: module("show.plots").side_by_side(), ValueError, q("side_by_side: pictures=() is invalid: allowed: one or more RGB pictures")),
+    ("plot_taxel_traces(ax, [], [])", lambda: (lambda p: p.plot_taxel_traces(p.plt.figure().add_subplot(), [], []))(module("show.plots")), ValueError, q("plot_taxel_traces: images of shape (0,) is invalid: allowed: a (steps, rows, cols) array")),
+    ("plot_taxel_traces(ax, 3 times, 4 images)", lambda: (lambda p: p.plot_taxel_traces(p.plt.figure().add_subplot(), np.arange(3), np.ones((4, 3, 5))))(module("show.plots")), ValueError, q("plot_taxel_traces: times of shape (3,) and images of shape (4, 3, 5) are invalid")),
+    ("plot_reward_terms(ax, {}, [])", lambda: (lambda p: p.plot_reward_terms(p.plt.figure().add_subplot(), {}, []))(module("show.plots")), ValueError, q("plot_reward_terms: terms={} is invalid: allowed: a (steps, n) array of numbers")),
+    ("plot_reward_terms(ax, terms of 7 columns, 3 names)", lambda: (lambda p: p.plot_reward_terms(p.plt.figure().add_subplot(), np.zeros((4, 7)), ["a", "b", "c"]))(module("show.plots")), ValueError, q("plot_reward_terms: names=['a', 'b', 'c'] is invalid: allowed: 7 term names")),
+    ("sweep_curves(ax, {})", lambda: module("lab.sweep_plots").sweep_curves(module("show.plots").plt.figure().add_subplot(), {}), ValueError, q("sweep_curves: results={} is invalid: allowed: a sweep's results (its results.json, from sweeps.score) with the keys ['noise_scales', 'curves']")),
+    ("sweep_advantage(ax, {'noise_scales': [], 'advantage': {}})", lambda: module("lab.sweep_plots").sweep_advantage(module("show.plots").plt.figure().add_subplot(), {"noise_scales": [], "advantage": {}}), ValueError, q("sweep_advantage: results['noise_scales']=[] is invalid: allowed: a non-empty list")),
+    ("where_touch_pays({})", lambda: module("lab.sweep_plots").where_touch_pays({}), ValueError, q("where_touch_pays: results={} is invalid: allowed: a sweep's results")),
+    ("condition_bars(ax, {})", lambda: module("lab.sweep_plots").condition_bars(module("show.plots").plt.figure().add_subplot(), {}), ValueError, q("condition_bars: results={} is invalid: allowed: a sweep's results")),
+    ("frame_with_heatmap_row(frame, {}, 1.0)", lambda: module("show.plots").frame_with_heatmap_row(np.zeros((40, 60, 3), np.uint8), {}, 1.0), ValueError, q("frame_with_heatmap_row: images={} is invalid: allowed: a non-empty list of 2-D tactile images")),
+    ("video_with_heatmap([], [], 1.0)", lambda: module("show.plots").video_with_heatmap([], [], 1.0), ValueError, q("video_with_heatmap: frames=[] is invalid: allowed: a non-empty list of RGB frames")),
     # --- the CLI (argparse and the library's own checks; cli.py is not edited here) --------------------
     ("cli: train --touch maybe", lambda: cli("train", "--touch", "maybe", "--out", "run"), SystemExit, q("--touch 'maybe' is invalid: allowed: on, off")),
     ("cli: train without --touch", lambda: cli("train", "--out", "run"), SystemExit, q("the following arguments are required: --touch")),
@@ -764,6 +888,39 @@ CASES: list[Case] = [Case(*row) for row in [
     ("TrainConfig(normalize_reward='yes')", lambda: module("learn.training").TrainConfig(normalize_reward="yes"), ValueError, q("TrainConfig.normalize_reward='yes' is invalid")),
     ("TrainConfig(env_kwargs={'objekt': 1})", lambda: module("learn.training").TrainConfig(env_kwargs={"objekt": 1}), (ValueError, TypeError), q("objekt")),
     ("run_name(True, -1)", lambda: module("learn.runs").run_name(True, -1), ValueError, q("seed=-1 is invalid")),
+    # --- run folders, records and file-system paths: named, and nothing deleted --------------------------
+    ("cli: train --out ''", lambda: cli(*TRAIN_NO_OUT, "--out", ""), SystemExit, q("--out '' is invalid: allowed: the path of a folder")),
+    ("cli: train --out /dev/null", lambda: cli(*TRAIN_NO_OUT, "--out", "/dev/null"), SystemExit, q("--out '/dev/null' is invalid: /dev/null exists and is not a folder")),
+    ("cli: train --out FILE/sub", lambda: cli(*TRAIN_NO_OUT, "--out", f"{ROOT}/README.md/sub"), SystemExit, q("README.md exists and is not a folder")),
+    ("cli: reproduce --out /dev/null", lambda: cli("reproduce", "--out", "/dev/null"), SystemExit, q("--out '/dev/null' is invalid: /dev/null exists and is not a folder")),
+    ("cli: sweep FILE --out /dev/null", lambda: cli("sweep", str(TINY_SWEEP), "--out", "/dev/null"), SystemExit, q("--out '/dev/null' is invalid: /dev/null exists and is not a folder")),
+    ("cli: sweep FILE --evaluate --out /dev/null", lambda: cli("sweep", str(TINY_SWEEP), "--evaluate", "--out", "/dev/null"), SystemExit, q("--out '/dev/null' is invalid")),
+    ("cli: sweep sweeps (a folder)", lambda: cli("sweep", str(ROOT / "sweeps")), SystemExit, q("is invalid: it is a folder; allowed: a TOML file")),
+    ("cli: sweep /dev/zero", lambda: cli("sweep", "/dev/zero"), SystemExit, q("sweep file '/dev/zero' is invalid: it is not a file")),
+    ("cli: results --out /dev/null", lambda: cli("results", "--out", "/dev/null"), SystemExit, q("--out '/dev/null' is invalid: allowed: a folder of trained runs")),
+    ("cli: sweep FILE --backend ray --address 127.0.0.1:1 (nothing listens)", lambda: cli("sweep", str(TINY_SWEEP), "--backend", "ray", "--address", "127.0.0.1:1", "--out", "{scratch}/s"), SystemExit, q("--address 127.0.0.1:1: nothing answers there")),
+    ("cli: sweep FILE --backend ray --address nowhere", lambda: cli("sweep", str(TINY_SWEEP), "--backend", "ray", "--address", "nowhere", "--out", "{scratch}/s"), SystemExit, q("--address 'nowhere' is invalid: allowed: HOST:PORT")),
+    ("sweep grid values naming a folder over 255 bytes", lambda: long_sweep(), ValueError, q("its folder name is") + ".*" + q("allowed: at most 251")),
+    ("train(out_dir='')", lambda: module("learn.training").train(TrainConfig(), ""), ValueError, q("out_dir='' is invalid: allowed: the path of a folder")),
+    ("train into a folder that holds other files", lambda: train_into_foreign(), module("learn.resume").RunExists, q("is not a run folder: it holds notes.txt, which no run writes")),
+    ("train into a folder another process writes", lambda: train_into_locked(), module("learn.runs").RunBusy, q("is being written by another process")),
+    ("TrainConfig(net_arch=(200000, 200000))", lambda: TrainConfig(net_arch=(200000, 200000)), ValueError, q("TrainConfig.net_arch=(200000, 200000) is invalid: allowed: a tuple of 1 to 8 layer widths, integers from 1 to 4096")),
+    ("TrainConfig(log_std_init=1e6)", lambda: TrainConfig(log_std_init=1e6), ValueError, q("TrainConfig.log_std_init=1000000.0 is invalid")),
+    ("TrainConfig(ent_coef=1e308)", lambda: TrainConfig(ent_coef=1e308), ValueError, q("TrainConfig.ent_coef=1e+308 is invalid")),
+    ("state.json that is a list", lambda: read_doctored("state.json", lambda r: [1]), ValueError, q("state.json is invalid: allowed: a JSON object, not a list")),
+    ("state.json whose config is {}", lambda: read_doctored("state.json", lambda r: {**r, "config": {}}), ValueError, q("state.json: config: touch is missing")),
+    ("state.json steps 'abc'", lambda: read_doctored("state.json", lambda r: {**r, "steps": "abc"}), ValueError, q("state.json: steps='abc' is invalid: allowed: an integer >= 0")),
+    ("state.json logs [1]", lambda: read_doctored("state.json", lambda r: {**r, "logs": [1]}), ValueError, q("state.json: logs=[1] is invalid: allowed: an object of names to integers")),
+    ("state.json checkpoint '../../etc'", lambda: read_doctored("state.json", lambda r: {**r, "checkpoint": "../../etc"}), ValueError, q("state.json: checkpoint='../../etc' is invalid: allowed: a checkpoint folder of the run")),
+    ("model_card.json that is []", lambda: read_doctored("model_card.json", lambda r: []), ValueError, q("model_card.json is invalid: allowed: a JSON object, not a list")),
+    ("model_card.json checkpoint 5", lambda: read_doctored("model_card.json", lambda r: {**r, "checkpoint": 5}), ValueError, q("model_card.json: checkpoint=5 is invalid")),
+    ("model_card.json sha256 an int", lambda: read_doctored("model_card.json", lambda r: {**r, "sha256": 123}), ValueError, q("model_card.json: sha256=123 is invalid: allowed: a sha256: 64 hexadecimal digits")),
+    ("manifest.json without observation_shape", lambda: verify_doctored(lambda m: {k: v for k, v in m.items() if k != "observation_shape"}), ValueError, q("manifest.json: observation_shape is missing")),
+    ("manifest.json config without net_arch", lambda: verify_doctored(lambda m: {**m, "config": {k: v for k, v in m["config"].items() if k != "net_arch"}}), ValueError, q("manifest.json: config: net_arch is missing")),
+    ("manifest.json log_std_init 'abc'", lambda: verify_doctored(lambda m: {**m, "config": {**m["config"], "log_std_init": "abc"}}), ValueError, q("manifest.json: config: log_std_init='abc' is invalid: allowed: a finite number")),
+    ("manifest.json net_arch [200000, 200000] (160 GB of weights)", lambda: verify_doctored(lambda m: {**m, "config": {**m["config"], "net_arch": [200000, 200000]}}), ValueError, q("manifest.json: config: net_arch=[200000, 200000] is invalid")),
+    ("manifest.json a link to /dev/zero", lambda: verify_doctored(None), ValueError, q("manifest.json is invalid: allowed: a regular file")),
+    ("sweep include holding a run whose state.json is a list", lambda: include_doctored(), ValueError, q("state.json is invalid: allowed: a JSON object, not a list")),
 ]]
 
 assert len({c.what for c in CASES}) == len(CASES), "every case has its own description"

@@ -76,6 +76,15 @@ def progress_rows(path: Path) -> list[dict]:
         return [{k: v for k, v in row.items() if k not in WALL_CLOCK} for row in csv.DictReader(f)]
 
 
+def tensorboard_scalars(run_dir: Path) -> list:
+    """Every (tag, step) TensorBoard holds for a run, over all its event files, sorted (a repeat stays)."""
+    from tensorboard.backend.event_processing.event_file_loader import EventFileLoader
+
+    return sorted((value.tag, event.step) for path in run_dir.glob("events.out.tfevents.*")
+                  for event in EventFileLoader(str(path)).Load() for value in event.summary.value
+                  if not value.tag.startswith("time/"))
+
+
 def policy_of(run_dir: Path, which: str):
     return checkpoints.read(runs.checkpoint_dir(run_dir, which))["policy"]
 
@@ -121,8 +130,12 @@ def test_a_run_killed_and_resumed_many_times_ends_as_an_uninterrupted_one(tmp_pa
             record["ep_info_buffer"] = [{k: v for k, v in e.items() if k != "t"} for e in record["ep_info_buffer"]]
         assert saved[0] == saved[1], which
     for name in (runs.EPISODES, runs.VALIDATION):
-        assert (reference / name).read_text() == (killed / name).read_text(), name
+        assert (reference / name).read_bytes() == (killed / name).read_bytes(), name   # line endings too
     assert progress_rows(reference / runs.PROGRESS) == progress_rows(killed / runs.PROGRESS)
+    assert b"\r" not in (killed / runs.PROGRESS).read_bytes()
+    # TensorBoard holds each scalar once, as the uninterrupted run does: what a killed process logged after its
+    # last checkpoint was cut away before the resumed one logged it again
+    assert tensorboard_scalars(killed) == tensorboard_scalars(reference)
     assert not [p for p in (killed / runs.CHECKPOINTS).iterdir() if p.name.startswith(".")], "temporaries left"
 
 

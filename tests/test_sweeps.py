@@ -1,9 +1,10 @@
-"""Sweeps (issue 14): a grid file expands to runs, the local backend trains them (a killed sweep resumes, a
-finished run is skipped), the Ray backend on a real local Ray instance gives the same run folders, and
+"""Sweeps: a grid file expands to runs, the local backend trains them (a killed sweep resumes, a
+finished run is skipped), the Ray backend on a head started by `ray start` gives the same run folders, and
 ``evaluate`` writes the tables from whatever has finished."""
 import json
 import os
 import shutil
+import time
 import tomllib
 from pathlib import Path
 
@@ -11,9 +12,6 @@ os.environ.setdefault("TACTILE_TUTORIAL_FAST", "1")
 
 import tactile_tutorial  # noqa: E402, F401
 import pytest  # noqa: E402
-
-# one worker runs this module, so the tiny sweep (its fixture) is trained once
-pytestmark = pytest.mark.xdist_group("tiny_sweep")
 
 from tactile_tutorial.learn import runs  # noqa: E402
 from tactile_tutorial import seeds
@@ -76,7 +74,7 @@ def outcomes_of(folder: Path) -> dict:
     return out
 
 
-@pytest.fixture(scope="session")     # session: a module fixture is set up again when xdist interleaves modules
+@pytest.fixture(scope="module")      # trained once: the suite runs each file in one worker (--dist loadfile)
 def local_sweep(tmp_path_factory):
     root = tmp_path_factory.mktemp("sweep") / "tiny"
     lines = []
@@ -130,20 +128,62 @@ def test_evaluate_writes_the_tables_from_what_has_finished(local_sweep, tmp_path
     assert "| touch | all | clean |" in (root / runs.RESULTS_MD).read_text()
 
 
-def test_the_ray_backend_on_a_local_ray_instance_gives_the_local_backends_runs(local_sweep, tmp_path):
+@pytest.fixture
+def ray_head(tmp_path):
+    """A Ray head started by ``ray start --head`` on 127.0.0.1 (as the README's recipe starts one, token
+    authentication and all), stopped at the end; yields its address."""
     ray = pytest.importorskip("ray")
-    root, _, _ = local_sweep
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    import socket
+    import subprocess
+    import sys
+
+    with socket.socket() as probe:                 # a free port
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    ray_cli = str(Path(sys.executable).parent / "ray")
+    env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_")}
+    started = subprocess.run([ray_cli, "start", "--head", "--node-ip-address", "127.0.0.1", "--port", str(port),
+                              "--num-cpus", "2", "--include-dashboard", "false", "--disable-usage-stats"],
+                             capture_output=True, text=True, timeout=180, env=env)
+    assert started.returncode == 0, started.stdout[-2000:] + started.stderr[-2000:]
     try:
-        lines = []
-        sweeps.run(sweeps.load(TINY), tmp_path / "tiny", backend="ray", log=lines.append)
-        assert len(lines) == 2
-        assert outcomes_of(tmp_path / "tiny") == outcomes_of(root)
-        returned = tmp_path / "returned"
-        sweeps.run(sweeps.load(TINY), returned, backend="ray", return_folders=True, log=lambda line: None)
-        assert outcomes_of(returned) == outcomes_of(root)
+        yield f"127.0.0.1:{port}"
     finally:
-        ray.shutdown()
+        if ray.is_initialized():
+            ray.shutdown()
+        subprocess.run([ray_cli, "stop", "--force"], capture_output=True, timeout=120, env=env)
+
+
+def test_the_readmes_ray_recipe_on_a_head_started_by_ray_start_gives_the_local_backends_runs(local_sweep, ray_head,
+                                                                                            tmp_path):
+    """As the README says: `ray start --head`, then `sweep ... --backend ray --address HOST:PORT`, nothing else set
+    (the head's token authentication is found in ~/.ray/auth_token); with and without --return-folders."""
+    import subprocess
+    import sys
+
+    root, _, _ = local_sweep
+    env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_")}
+    returned = tmp_path / "returned"        # the folders sent back, as on a cluster without a shared file system
+    for out, extra in ((tmp_path / "tiny", []), (returned, ["--return-folders"])):
+        if extra:
+            shutil.copytree(tmp_path / "tiny", returned)
+            shutil.rmtree(returned / "touch_seed0")
+        done = subprocess.run([sys.executable, "-m", "tactile_tutorial", "sweep", str(TINY), "--out", str(out),
+                               "--backend", "ray", "--address", ray_head, *extra],
+                              capture_output=True, text=True, timeout=600, env=env)
+        assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+        assert outcomes_of(out) == outcomes_of(root)
+    assert "(finished before)" in done.stdout and "2/2 touch_seed0" in done.stdout   # the second trained one run
+
+
+def test_an_address_where_nothing_answers_is_named_at_once(tmp_path):
+    pytest.importorskip("ray")
+    started = time.monotonic()
+    with pytest.raises(ValueError, match=r"--address 127.0.0.1:1: nothing answers there"):
+        sweeps.run(sweeps.load(TINY), tmp_path / "tiny", backend="ray", address="127.0.0.1:1", log=lambda line: None)
+    assert time.monotonic() - started < 60
+    with pytest.raises(ValueError, match=r"--address 'nowhere' is invalid: allowed: HOST:PORT"):
+        sweeps.run(sweeps.load(TINY), tmp_path / "tiny", backend="ray", address="nowhere", log=lambda line: None)
 
 
 def test_an_include_folder_stands_for_the_grid_points_it_already_holds(local_sweep, tmp_path):
@@ -244,7 +284,11 @@ def test_a_sweep_shipped_without_checkpoints_is_tabulated_from_its_kept_outcomes
     (copy / sweeps.EVALUATIONS).unlink()
     with pytest.raises(FileNotFoundError, match="their checkpoints are not there"):
         sweeps.score(tiny, copy, jobs=1, log=lambda line: None)
-    sweeps.run(tiny, copy, backend="local", jobs=2, log=lambda line: None)     # `sweep` trains them again, whole
+    before = {p: p.read_bytes() for p in copy.rglob("*") if p.is_file()}
+    with pytest.raises(ValueError, match=r"2 run\(s\) in .* are kept without their checkpoints .*pass --overwrite"):
+        sweeps.run(tiny, copy, backend="local", jobs=2, log=lambda line: None)  # as train refuses them
+    assert {p: p.read_bytes() for p in copy.rglob("*") if p.is_file()} == before
+    sweeps.run(tiny, copy, backend="local", jobs=2, log=lambda line: None, overwrite=True)   # trained again, whole
     assert outcomes_of(copy) == outcomes_of(root) and all(sweeps.finished(s, copy) for s in tiny.runs)
 
 

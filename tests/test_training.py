@@ -224,3 +224,66 @@ def test_converting_an_older_run_refuses_a_statistics_file_that_would_run_code(t
     with pytest.raises(checkpoints.CheckpointError, match="names posix.system.*refused"):
         checkpoints.convert_sb3(tmp_path / "best.zip", tmp_path / "best_vecnormalize.pkl", tmp_path / "out", {})
     assert not (tmp_path / "out").exists()
+
+
+def sb3_zip(path, policy_bytes: bytes | None = None):
+    """An SB3-style zip holding ``policy.pth`` (a small state dict, or the raw bytes given)."""
+    import io
+    import zipfile
+
+    import torch
+
+    if policy_bytes is None:
+        buffer = io.BytesIO()
+        torch.save({"w": torch.zeros(1)}, buffer)
+        policy_bytes = buffer.getvalue()
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("policy.pth", policy_bytes)
+    return path
+
+
+@pytest.mark.parametrize("contents, message", [
+    ("dict", "holds a dict, not VecNormalize statistics"),
+    ("running_mean_std", "holds a RunningMeanStd, not VecNormalize statistics"),
+])
+def test_converting_refuses_statistics_of_another_kind_by_name(tmp_path, contents, message):
+    import pickle
+
+    from stable_baselines3.common.running_mean_std import RunningMeanStd
+
+    from tactile_tutorial.learn import checkpoints
+
+    stats = {"obs_rms": 1} if contents == "dict" else RunningMeanStd(shape=(3,))
+    (tmp_path / "stats.pkl").write_bytes(pickle.dumps(stats))
+    with pytest.raises(checkpoints.CheckpointError, match=message):
+        checkpoints.convert_sb3(sb3_zip(tmp_path / "best.zip"), tmp_path / "stats.pkl", tmp_path / "out", {})
+    assert not (tmp_path / "out").exists()
+
+
+def test_converting_refuses_a_payload_or_a_zip_bomb_in_policy_pth_unread(tmp_path):
+    import pickle
+
+    from tactile_tutorial.learn import checkpoints
+
+    class Payload:
+        def __reduce__(self):
+            import os
+            return (os.system, ("echo PWNED",))
+
+    with pytest.raises(checkpoints.CheckpointError, match="not an SB3 checkpoint zip with a weights-only policy.pth"):
+        checkpoints.convert_sb3(sb3_zip(tmp_path / "payload.zip", pickle.dumps(Payload())), None, tmp_path / "out", {})
+    bomb = sb3_zip(tmp_path / "bomb.zip", bytes(checkpoints.MAX_WEIGHTS + 1))    # 256 MB of zeros, ~250 KB zipped
+    assert bomb.stat().st_size < 2 << 20
+    with pytest.raises(checkpoints.CheckpointError, match="policy.pth unpacks to .* bytes; allowed: at most"):
+        checkpoints.convert_sb3(bomb, None, tmp_path / "out", {})
+    assert not (tmp_path / "out").exists()
+
+
+def test_converting_a_legacy_state_without_its_best_step_is_refused_by_name(tmp_path):
+    from tactile_tutorial.learn.training import convert_run
+
+    (tmp_path / "state.json").write_text(json.dumps({"config": TrainConfig().to_json(), "versions": {}}))
+    sb3_zip(tmp_path / "best.zip")
+    with pytest.raises(ValueError, match=r"state.json lacks \['best_step'\]"):
+        convert_run(tmp_path)
+    assert (tmp_path / "best.zip").exists()

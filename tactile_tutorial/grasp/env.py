@@ -35,6 +35,28 @@ RESET_OPTIONS = ("object", "pose_error")
 
 CONTROL_PERIOD = 0.04
 """seconds per control step: the phase lengths, the action scales and the gains are tuned for it."""
+MAX_EPISODE_STEPS = 1000
+"""the phases' lengths together (``probe_steps`` ... ``lift_steps``) are at most this many control steps: 40 s at
+the 40 ms control step, where the default schedule takes 36 (1.44 s). The schedule keeps a phase per step, so a
+length like 10**9 would fill the memory (or hang) before the first episode."""
+
+
+def check_episode_length(lengths: dict) -> None:
+    """Raise unless the phase lengths ``{"probe_steps": n, ...}`` fit ``MAX_EPISODE_STEPS`` together, naming the
+    longest phase and what it may be. Lengths that are not integers >= 0 are left to ``PhaseSchedule``, which
+    refuses them by name."""
+    counted = {k: int(v) for k, v in lengths.items()
+               if isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= 0}
+    total = sum(counted.values())
+    if total <= MAX_EPISODE_STEPS:
+        return
+    name = max(counted, key=counted.get)
+    others = total - counted[name]
+    high = max(MAX_EPISODE_STEPS - others, 0)
+    raise ValueError(f"{name}={counted[name]} is invalid: allowed: an integer >= 0 and <= {high} (an episode's phases "
+                     f"take at most MAX_EPISODE_STEPS = {MAX_EPISODE_STEPS} control steps together, "
+                     f"{MAX_EPISODE_STEPS * CONTROL_PERIOD:g} s at the {CONTROL_PERIOD:g} s control step; the other "
+                     f"phases take {others} here)")
 
 
 def control_substeps(timestep: float, frame_skip: int | None = None) -> int:
@@ -136,7 +158,8 @@ class TactileGraspEnv(gym.Env):
     ## Arguments
     ``object`` (a name of ``objects.SHAPES``, a list of names, "paper" or "all"), ``touch``, ``pose_noise``,
     ``yaw_noise``, ``noise_scale``, ``estimate_jitter``, ``tactile_stride``, ``probe_steps``,
-    ``release_steps``, ``recenter_steps``, ``grasp_steps``, ``lift_steps``, ``hand_phases`` and
+    ``release_steps``, ``recenter_steps``, ``grasp_steps``, ``lift_steps`` (together at most
+    ``MAX_EPISODE_STEPS``, 1000 control steps), ``hand_phases`` and
     ``finger_phases`` (where the hand and finger actions act), ``probe_gain``, ``reward`` (a ``RewardConfig``
     or a dict of term scales), ``frame_skip`` (physics steps per control step; None: the 40 ms control step
     ``CONTROL_PERIOD`` over the hand's ``timestep``, 10 at the default 4 ms), ``max_hand_step``, ``max_yaw_step``, ``max_finger_step``,
@@ -180,6 +203,8 @@ class TactileGraspEnv(gym.Env):
             raise ValueError(f"render_mode={render_mode!r} is invalid: allowed: None or 'rgb_array'")
         self.touch, self.hold_joints, self.render_mode = bool(touch), bool(hold_joints), render_mode
         self.hand_config = HandConfig() if hand is None else HandConfig.from_dict(hand)
+        check_episode_length({"probe_steps": probe_steps, "release_steps": release_steps,
+                              "recenter_steps": recenter_steps, "grasp_steps": grasp_steps, "lift_steps": lift_steps})
         self.schedule = PhaseSchedule(probe_steps, release_steps, recenter_steps, grasp_steps, lift_steps,
                                       hand_phases, finger_phases)
         self.pose_noise = PoseNoise(pose_noise, yaw_noise, noise_scale, estimate_jitter)
@@ -386,6 +411,14 @@ class TactileGraspEnv(gym.Env):
 
     def set_state(self, state: dict) -> None:
         """Continue from ``get_state()``'s dict (of an env built with the same arguments)."""
+        if not isinstance(state, dict):
+            raise TypeError(f"set_state: state={shown(state)} is invalid: allowed: a dict from env.get_state()")
+        needed = ("started", "rng") + (("object", "physics", "step", "held", *_SNAPSHOT) if state.get("started")
+                                       else ())
+        missing = [k for k in needed if k not in state]
+        if missing:
+            raise ValueError(f"set_state: state={shown(state)} is invalid: missing keys {missing}; allowed: a dict "
+                             "from env.get_state()")
         self.np_random.bit_generator.state = state["rng"]
         if not state["started"]:
             return

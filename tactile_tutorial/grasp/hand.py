@@ -45,6 +45,8 @@ WRIST_JOINTS = ("hand_x", "hand_y", "hand_z", "hand_yaw")
 TAXEL_BIT, LINK_BIT = 1, 2
 CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
 """``HandConfig.cone`` names and the MuJoCo friction cones they select."""
+PAD_CLEARANCE = 0.002
+"""how far the fingertip sensor's lower edge sits above the end of the distal link (m)."""
 
 
 def finger_joints(finger: str) -> tuple[str, str]:
@@ -151,6 +153,8 @@ class HandConfig:
         check_choice("HandConfig.cone", self.cone, list(CONES))
         check_number("HandConfig.timestep", self.timestep, low=0, low_open=True, high=0.02)
         check_number("HandConfig.impratio", self.impratio, low=0, low_open=True)
+        if hasattr(self.sensor, "footprint"):     # a design without one fails where the hand is built, as before
+            _check_pad_fits(self)
 
     @property
     def finger_names(self) -> tuple[str, ...]:
@@ -192,6 +196,41 @@ def _finger(index: int, value):
     return FingerConfig(**value)
 
 
+def _check_pad_fits(cfg: HandConfig) -> None:
+    """Raise unless the sensor's footprint fits every fingertip: shorter along the finger than the distal link
+    less ``PAD_CLEARANCE`` (the link's colliding upper part keeps the rest), and no wider than the distance between
+    two fingers on one side of the palm (wider pads overlap and press on each other with nothing in the hand).
+    For a grid design (rows and columns at a pitch) the message says how many rows and columns fit."""
+    width, height = (float(v) for v in cfg.sensor.footprint)
+    along = cfg.distal_length - PAD_CLEARANCE
+    pairs = [(abs(a.x - b.x), a.name, b.name) for k, a in enumerate(cfg.fingers) for b in cfg.fingers[k + 1:]
+             if a.side == b.side]
+    across, first, second = min(pairs) if pairs else (np.inf, None, None)
+    if height < along and width <= across:
+        return
+    grid = getattr(cfg.sensor, "config", cfg.sensor)          # a taxel pad's TaxelPadConfig, or a grid design
+    if all(hasattr(grid, k) for k in ("rows", "cols", "pitch")):
+        pitch = grid.pitch
+        fit_rows = max(int(np.ceil(along / pitch - 1e-9)) - 1, 0)    # n * pitch < along
+        fit_cols = int(np.floor(across / pitch + 1e-9)) if pairs else None
+        fits = (f"at most {fit_rows} rows" + ("" if fit_cols is None else f" and {fit_cols} columns")
+                + f" at this {1e3 * pitch:g} mm pitch, a smaller pitch")
+        given = (f"rows={grid.rows}" if height >= along else f"cols={grid.cols}") + f" at pitch={pitch:g}"
+    else:
+        fits = (f"a footprint shorter than {1e3 * along:g} mm along the finger"
+                + ("" if not pairs else f" and at most {1e3 * across:g} mm wide"))
+        given = f"footprint={tuple(round(v, 6) for v in (width, height))} (m)"
+    if height >= along:
+        why = (f"the pad would be {1e3 * height:g} mm long, and the {1e3 * cfg.distal_length:g} mm distal link holds "
+               f"a pad shorter than {1e3 * along:g} mm (its lower edge {1e3 * PAD_CLEARANCE:g} mm above the tip)")
+        fix = "or a longer HandConfig.distal_length"
+    else:
+        why = (f"the pad would be {1e3 * width:g} mm wide, and the pads of {first} and {second}, "
+               f"{1e3 * across:g} mm apart on one side of the palm, would overlap and press on each other")
+        fix = "or fingers further apart (FingerConfig.x)"
+    raise ValueError(f"HandConfig.sensor: {given} is invalid on this hand: {why}; allowed: {fits}, {fix}")
+
+
 def _add_finger(spec, palm, cfg: HandConfig, f: FingerConfig):
     """One finger hanging from the palm at (x, side * base_y); ``side`` +1 for the thumb (faces -y)."""
     finger, x, side = f.name, f.x, float(f.side)
@@ -214,7 +253,7 @@ def _add_finger(spec, palm, cfg: HandConfig, f: FingerConfig):
     # the distal link's upper half collides; its lower half carries the pad and is visual only, so what
     # the fingertip touches it touches through taxels (the pad is the fingertip's skin)
     pad_height = cfg.sensor.footprint[1]
-    pad_z = -cfg.distal_length + pad_height / 2 + 0.002
+    pad_z = -cfg.distal_length + pad_height / 2 + PAD_CLEARANCE
     upper = -pad_z - pad_height / 2
     tip.add_geom(name=f"{finger}_distal_link", type=mujoco.mjtGeom.mjGEOM_BOX,
                  size=[w, w * 0.8, upper / 2], pos=[0, 0, -upper / 2],

@@ -80,6 +80,12 @@ the oracle's episodes (the paper's four objects, seeds 0-24), measured at 0.893 
 taxel force is 0.14 N, so ``force_sigma=0.15`` is already a noise as large as a typical probe reading.
 ``TactileNoise.force_sigma`` is a fraction of this reference."""
 
+MAX_RELATIVE_SIGMA = 100.0
+"""the largest ``TactileNoise.force_sigma`` and ``gain_sigma``: both are relative (a fraction of
+``TYPICAL_TAXEL_FORCE``, a fraction of the force). At 100 a taxel's noise is 90 N, a hundred typical grasp readings,
+and its gain off by up to hundreds of times: the reading is noise alone long before, and the shipped sweeps go to
+0.5. Far larger sigmas (1e308) overflowed the reading to inf, a non-finite observation, silently."""
+
 _TAG = 0x7AC71E
 """mixed into the tactile generator's seed, so its stream is not the env generator's own."""
 
@@ -98,22 +104,23 @@ class TactileNoise:
 
     force_sigma: float = 0.0
     """standard deviation of fresh Gaussian noise on each taxel's force at every step, as a fraction of
-    ``TYPICAL_TAXEL_FORCE`` (0.5: 0.45 N); a noisy reading is clipped at 0 (a skin reads no pull), so an
-    untouched taxel reads a rectified normal noise (0 half the time)."""
+    ``TYPICAL_TAXEL_FORCE`` (0.5: 0.45 N), at most ``MAX_RELATIVE_SIGMA``; a noisy reading is clipped at 0 (a skin
+    reads no pull), so an untouched taxel reads a rectified normal noise (0 half the time)."""
     dead_fraction: float = 0.0
     """fraction of the taxels that read exactly 0 for the whole episode: ``round(dead_fraction * taxels)`` of
     them, drawn anew each episode, uniformly without replacement over all the hand's taxels."""
     gain_sigma: float = 0.0
     """per-taxel calibration error, drawn each episode: taxel i reads ``gain_i * F`` with ``gain_i = max(0, 1 +
-    gain_sigma * N(0, 1))`` (0.5: half the taxels off by more than 34 %, about 2 % reading nothing)."""
+    gain_sigma * N(0, 1))`` (0.5: half the taxels off by more than 34 %, about 2 % reading nothing), at most
+    ``MAX_RELATIVE_SIGMA``."""
     delay: int = 0
     """control steps the reading arrives late: 0, or 1 (the policy sees the previous step's reading; at the
     reset, the first reading itself)."""
 
     def __post_init__(self):
-        check_number("TactileNoise.force_sigma", self.force_sigma, low=0)
+        check_number("TactileNoise.force_sigma", self.force_sigma, low=0, high=MAX_RELATIVE_SIGMA)
         check_number("TactileNoise.dead_fraction", self.dead_fraction, low=0, high=1)
-        check_number("TactileNoise.gain_sigma", self.gain_sigma, low=0)
+        check_number("TactileNoise.gain_sigma", self.gain_sigma, low=0, high=MAX_RELATIVE_SIGMA)
         if not (isinstance(self.delay, numbers.Integral) and not isinstance(self.delay, (bool, np.bool_))
                 and self.delay in (0, 1)):
             raise ValueError(f"TactileNoise.delay={shown(self.delay)} is invalid: allowed: 0 or 1 (control steps)")

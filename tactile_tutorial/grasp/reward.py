@@ -111,6 +111,11 @@ error; ``lift`` and ``success`` are departures from the paper."""
 PAPER_CAPS = {"object_position": 0.05, "object_orientation": 0.5}
 """caps on the object errors (m, rad): a rolled-away object costs a bounded amount, so not touching it is never
 cheaper than trying (the "don't touch" optimum of an unbounded penalty)."""
+MAX_SCALE = 1e6
+"""the largest ``|scale|`` a ``RewardConfig`` takes. The shipped scales are at most 20; a raw term is a count of
+fingertips, metres, radians or a fraction, so with |scale| <= 1e6 a step's reward stays within about 1e7 and an
+episode's (at most ``grasp.env.MAX_EPISODE_STEPS`` steps) within about 1e10, finite in float32 (SB3's buffers) and
+in its running return statistics (which square returns). A scale like 1e308 turned a reward into inf silently."""
 
 
 def add_term(term: Term) -> None:
@@ -149,6 +154,11 @@ class RewardConfig:
         for name, table in (("scales", scales), ("caps", self.caps)):
             for term, value in table.items():
                 check_number(f"RewardConfig.{name}[{term!r}]", value, low=0 if name == "caps" else None)
+        for term, value in scales.items():
+            if abs(value) > MAX_SCALE:
+                raise ValueError(f"RewardConfig.scales[{term!r}]={shown(value)} is invalid: allowed: a finite number "
+                                 f">= {-MAX_SCALE:g} and <= {MAX_SCALE:g} (a larger scale can make a step's or an "
+                                 "episode's reward overflow to inf, silently)")
         object.__setattr__(self, "scales", MappingProxyType(dict(scales)))
         object.__setattr__(self, "caps", MappingProxyType(dict(self.caps)))
         check_number("RewardConfig.contact_threshold", self.contact_threshold, low=0)

@@ -40,6 +40,7 @@ from tactile_tutorial.lab.results import (BASELINES, SET_BY_FLAGS, TEST_BASELINE
                                           scoring_tasks, write_results)
 from tactile_tutorial.learn import records, runs, training
 from tactile_tutorial.learn.information import MIN_FIT
+from tactile_tutorial.learn.resume import check_only_run_files
 from tactile_tutorial.learn.training import TrainConfig
 
 PROG = "python -m tactile_tutorial"
@@ -331,7 +332,7 @@ def _check_env(config: TrainConfig) -> None:
 
 def cmd_train(args) -> None:
     config = config_from_args(args)
-    out = Path(args.out)
+    out = runs.make_folder(args.out, "--out")
     state = runs.read_state(out) if (out / runs.STATE).exists() and not args.overwrite else None
     complete = bool(state and state.get("checkpoint") and state.get("steps", 0) >= config.total_steps)
     if complete:
@@ -400,10 +401,10 @@ def cmd_reproduce(args) -> None:
                               name="reproduce")
     except ValueError as exc:
         _fail(f"--steps: {exc}")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = runs.make_folder(args.out, "--out")
     if args.overwrite:
         for spec in sweep.runs:
+            check_only_run_files(out / spec.name, "--overwrite")
             runs.clear_run(out / spec.name)
             (out / f"{spec.name}.log").unlink(missing_ok=True)   # its log goes with it
     started = time.time()
@@ -416,8 +417,15 @@ def cmd_reproduce(args) -> None:
 
 def cmd_results(args) -> None:
     """Evaluate every run in ``--out`` on the paper-style and the test seeds, plus the baselines; write the
-    tables."""
+    tables. ``--out`` is locked meanwhile (``runs.locked``): a second writer is refused."""
     out = Path(args.out)
+    if not out.is_dir():
+        _fail(f"--out {str(out)!r} is invalid: allowed: a folder of trained runs (folders *_seed* with a {runs.STATE})")
+    with runs.locked(out, "results folder"):
+        _results(args, out)
+
+
+def _results(args, out: Path) -> None:
     if getattr(args, "tabulate", False):
         return tabulate(out)
     if args.test_trials is None:
@@ -498,7 +506,8 @@ def cmd_sweep(args) -> None:
     from tactile_tutorial.lab import sweeps
 
     sweep = sweeps.load(args.file)
-    out = Path(args.out) if args.out else Path("assets") / "sweeps" / Path(args.file).stem
+    out = runs.make_folder(args.out if args.out is not None else Path("assets") / "sweeps" / Path(args.file).stem,
+                           "--out")
     if args.evaluate:
         results = sweeps.score(sweep, out, jobs=args.jobs)
         if len(results["noise_scales"]) > 1 and results["advantage"]:
@@ -507,7 +516,7 @@ def cmd_sweep(args) -> None:
         return
     print(f"sweep {sweep.name}: {len(sweep.runs)} runs in {out} ({args.backend})", flush=True)
     sweeps.run(sweep, out, backend=args.backend, jobs=args.jobs, address=args.address,
-               return_folders=args.return_folders, log=lambda line: print(line, flush=True))
+               return_folders=args.return_folders, log=lambda line: print(line, flush=True), overwrite=args.overwrite)
 
 
 def tabulate(out: Path) -> None:
@@ -618,6 +627,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=_int_at_least(1), default=2, help="local processes at once, one per core (default: 2)")
     p.add_argument("--evaluate", action="store_true", help="train nothing: score every finished run and write the "
                    "tables")
+    p.add_argument("--overwrite", action="store_true", help="train again, from the start, runs kept without their "
+                   "checkpoints (a shipped sweep); without it they are refused, as train refuses them")
     p.set_defaults(func=cmd_sweep)
     parser.commands = sub.choices  # {command: its parser}, for command_parsers
     return parser
@@ -634,6 +645,9 @@ def main(argv=None) -> None:
         args.func(args)
     except (ValueError, FileNotFoundError, MissingExtra) as exc:  # bad input the library named: no traceback
         raise SystemExit(f"error: {exc}") from None
+    except OSError as exc:        # the file system said no (a read-only folder, a full disk, a name too long)
+        where = f"{exc.filename}: " if exc.filename else ""
+        raise SystemExit(f"error: {where}{exc.strerror or exc} ({type(exc).__name__})") from None
 
 
 if __name__ == "__main__":

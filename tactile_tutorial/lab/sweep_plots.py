@@ -3,7 +3,7 @@ touch advantage, the sensing conditions as bars. They read a sweep's ``results.j
 are ``show.plots``."""
 from __future__ import annotations
 
-from tactile_tutorial.show.plots import ARM_COLORS
+from tactile_tutorial.show.plots import ARM_COLORS, check_entries
 
 _GROUP_WORDS = {"noise_scale": "trained at {}x", "tactile_stride": "stride {}",
                 "tactile_noise": "trained with noisy sensors {}"}
@@ -22,9 +22,21 @@ def group_label(group: str) -> str:
     return ", ".join(parts)
 
 
+def check_results(where: str, results, *keys) -> dict:
+    """``results`` if it is a sweep's results (a ``results.json``) holding ``keys``, and at least one evaluation
+    level when ``"noise_scales"`` is one of them; else ``ValueError`` naming ``where``."""
+    check_entries(f"{where}: results", results, f"a sweep's results (its results.json, from sweeps.score) with the "
+                  f"keys {list(keys)}", mapping=True, keys=keys)
+    if "noise_scales" in keys:
+        check_entries(f"{where}: results['noise_scales']", results["noise_scales"], "a non-empty list of evaluation "
+                      "noise levels")
+    return results
+
+
 def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band: bool = True):
     """Success against the evaluation noise level from a sweep's ``results.json`` (``sweeps.score``): one curve
     per arm and training group, with its Wilson band; groups as line styles, arms as colours. Returns ``ax``."""
+    check_results("sweep_curves", results, "noise_scales", "curves")
     styles = ["-", "--", ":", "-."]
     levels = [float(level) for level in results["noise_scales"]]
     for arm, by_group in results["curves"].items():
@@ -53,6 +65,7 @@ BASELINE_STYLES = {"floor": ("trust the estimate (floor)", ":"), "oracle": ("ora
 
 def sweep_baselines(ax, results: dict, kinds=None, color: str = "0.45"):
     """The baselines a sweep's ``evaluate`` scored at every level (``results["baselines"]``), grey lines."""
+    check_results("sweep_baselines", results, "noise_scales")
     levels = [float(level) for level in results["noise_scales"]]
     for kind, row in results.get("baselines", {}).items():
         if kinds is not None and kind not in kinds:
@@ -66,6 +79,7 @@ def sweep_baselines(ax, results: dict, kinds=None, color: str = "0.45"):
 def sweep_advantage(ax, results: dict, groups=None, paper: float | None = None):
     """Touch minus no touch against the evaluation level, per training group, with its two-level bootstrap
     interval (``results["advantage"]``); ``paper`` draws the paper's gap as a reference line. Returns ``ax``."""
+    check_results("sweep_advantage", results, "noise_scales", "advantage")
     levels = [float(level) for level in results["noise_scales"]]
     names = [g for g in results["advantage"] if groups is None or g in groups]
     width = 0.025 * (max(levels) - min(levels) or 1)
@@ -92,6 +106,7 @@ def where_touch_pays(results: dict, paper: float | None = None, title: str | Non
     figure."""
     import matplotlib.pyplot as plt
 
+    check_results("where_touch_pays", results, "noise_scales", "curves", "advantage")
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
     sweep_curves(axes[0], results, band=True)
     sweep_baselines(axes[0], results, kinds=("floor", "oracle"))
@@ -111,7 +126,9 @@ def condition_bars(ax, results: dict, level: str = "1.0", groups=None, reference
     (e.g. the no-touch arm, which no sensing condition changes). The legend sits under the axes. Returns ``ax``."""
     import numpy as np
 
-    by_group = results["curves"]["touch"]
+    check_results("condition_bars", results, "curves", "conditions")
+    by_group = check_entries("condition_bars: results['curves']", results["curves"], "the curves of a sweep with a "
+                             "touch arm", mapping=True, keys=("touch",))["touch"]
     names = [g for g in by_group if groups is None or g in groups]
     labels = list(results["conditions"])
     x = np.arange(len(labels))

@@ -58,6 +58,7 @@ from tactile_tutorial import seeds
 from tactile_tutorial.checks import check_choice, check_number, shown
 from tactile_tutorial.learn import checkpoints, records, runs, training
 from tactile_tutorial.learn.statistics import drop_difference_interval, pair_by_seed, paired_summary, success_cell
+from tactile_tutorial.learn.resume import RunExists
 from tactile_tutorial.learn.training import ARM_TUNING, TrainConfig
 
 BACKENDS = ("local", "ray")
@@ -183,6 +184,10 @@ def expand(config: dict, name: str = "sweep") -> Sweep:
         if label in names:
             raise ValueError(f"sweep {name!r}: two runs would share the folder {label!r}: a grid repeats a value, or "
                              "two grids hold the same point; allowed: distinct values per key and disjoint grids")
+        if len(f"{label}.log".encode()) > MAX_NAME:       # the run's folder and its log beside it
+            raise ValueError(f"sweep {name!r}: run {label[:60]}...: its folder name is {len(label.encode())} bytes "
+                             f"long; allowed: at most {MAX_NAME - 4} (a file system's limit): shorten the varied "
+                             "values, or split the grid")
         names.add(label)
         specs.append(spec)
     include = config.get("include", [])
@@ -195,14 +200,26 @@ def expand(config: dict, name: str = "sweep") -> Sweep:
     return sweep
 
 
+MAX_NAME = 255
+"""bytes a file name may hold on common file systems (ext4, APFS, NTFS)."""
+MAX_SWEEP_FILE = 1 << 20
+"""bytes a sweep file may hold (the shipped ones hold under 3 KB)."""
+
+
 def load(path: str | Path) -> Sweep:
     """Read and expand a sweep file (TOML)."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"sweep file {str(path)!r} does not exist (see sweeps/ for examples)")
+    if not path.is_file():
+        raise ValueError(f"sweep file {str(path)!r} is invalid: it is {'a folder' if path.is_dir() else 'not a file'}; "
+                         "allowed: a TOML file such as sweeps/noise.toml")
+    if path.stat().st_size > MAX_SWEEP_FILE:
+        raise ValueError(f"sweep file {str(path)!r} is invalid: {path.stat().st_size} bytes; allowed: at most "
+                         f"{MAX_SWEEP_FILE} (a sweep file is a few lines of TOML)")
     try:
         config = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"sweep file {path} is not valid TOML: {exc}") from None
     return expand(config, name=path.stem)
 
@@ -292,9 +309,6 @@ def train_one(spec: RunSpec, root: str | Path, command_root: str | Path | None =
         with open(Path(root) / f"{spec.name}.log", "a") as log, contextlib.redirect_stdout(log), \
                 contextlib.redirect_stderr(log):
             print(f"training {spec.name}: {results_command(spec, command_root or root)}", flush=True)
-            if trained_without_checkpoint(spec, run):     # shipped without checkpoints: train it again, whole
-                print(f"{run} was shipped without its checkpoints: training it again from the start", flush=True)
-                runs.clear_run(run)
             training.train(spec.config(), run, progress_bar=False)
             print(f"trained {spec.name}", flush=True)        # not the folder: it would name this machine's path
         card = training_card(run, Path(command_root) / spec.name if command_root else None)
@@ -342,20 +356,34 @@ def progress_line(summary: dict, done: int, total: int) -> str:
 
 
 def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, address: str | None = None,
-        return_folders: bool = False, log=print) -> list[dict]:
+        return_folders: bool = False, log=print, overwrite: bool = False) -> list[dict]:
     """Train every run of ``sweep`` not yet finished in ``root`` (finished ones are skipped here, before anything
     is sent anywhere); one progress line per run, "(finished before)" for those. Returns the summaries in the
-    sweep's order (``"trained"``: whether this call trained the run)."""
+    sweep's order (``"trained"``: whether this call trained the run). A run kept without its checkpoints (as the
+    shipped sweeps are) is refused, as ``train`` refuses it, unless ``overwrite``: then it is trained again from
+    the start. ``root`` is locked while the sweep writes it (``runs.locked``)."""
+    root = runs.make_folder(root, "root")
+    with runs.locked(root, "sweep folder"):
+        return _run(sweep, root, backend, jobs, address, return_folders, log, overwrite)
+
+
+def _run(sweep, root, backend, jobs, address, return_folders, log, overwrite) -> list[dict]:
     from tactile_tutorial.lab.parallel import as_finished
 
     check_choice("run: backend", backend, list(BACKENDS))
     check_number("run: jobs", jobs, low=1, integer=True)
     named = str(root)                    # the model cards' commands name the folder as it was given
     root = Path(root).resolve()          # workers (Ray's on other machines too) must not depend on a cwd
-    root.mkdir(parents=True, exist_ok=True)
     specs = list(sweep.runs)
     where = locate(sweep, root)
     todo = [spec for spec in specs if spec.name not in where]
+    kept = [spec.name for spec in todo if trained_without_checkpoint(spec, root / spec.name)]
+    if kept and not overwrite:
+        raise RunExists(f"sweep {sweep.name!r}: {len(kept)} run(s) in {named} are kept without their checkpoints "
+                        f"({', '.join(kept[:3])}{' ...' if len(kept) > 3 else ''}): `sweep --evaluate` tabulates them "
+                        "from evaluations.json; pass --overwrite (overwrite=True) to train them again from the start")
+    for name in kept:
+        runs.clear_run(root / name)
     summaries: dict[str, dict] = {}
     for spec in specs:
         if spec.name in where:
@@ -369,9 +397,10 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
     elif todo:
         from tactile_tutorial.extras import require
 
+        ray_auth_mode(address)             # before ray is imported: Ray reads the mode then
         ray = require("ray", purpose="the Ray backend of sweeps")
         if not ray.is_initialized():
-            ray.init(address=address, include_dashboard=False, log_to_driver=False)
+            connect_ray(ray, address)
         task = ray.remote(num_cpus=1)(_train_returning_folder if return_folders else train_one)
         pending = {task.remote(spec, str(root), named): spec for spec in todo}
         while pending:
@@ -385,6 +414,52 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
             summaries[spec.name] = result
             log(progress_line(result, len(summaries), len(specs)))
     return [summaries[spec.name] for spec in specs]
+
+
+RAY_CONNECT_S = 10.0
+"""seconds ``connect_ray`` waits for a cluster's address to answer before it names the problem."""
+
+
+def ray_auth_mode(address: str | None) -> None:
+    """A head started by ``ray start --head`` (Ray 2.59 and later) uses token authentication: it writes its token
+    to ``~/.ray/auth_token``, and a client must run with ``RAY_AUTH_MODE=token`` and that token (the file,
+    ``RAY_AUTH_TOKEN`` or ``RAY_AUTH_TOKEN_PATH``). Where a cluster's address is given, a token is at hand and the
+    mode is unset, set the mode to token, so the README's recipe runs as written. Ray reads the mode when it is
+    imported: call this first. On a cluster of several machines, every node and the machine starting the sweep
+    need the head's token (copy ``~/.ray/auth_token``) and the same mode."""
+    import os
+
+    token = os.environ.get("RAY_AUTH_TOKEN") or os.environ.get("RAY_AUTH_TOKEN_PATH") or \
+        (Path.home() / ".ray" / "auth_token").exists()
+    if address is not None and token and "RAY_AUTH_MODE" not in os.environ:
+        os.environ["RAY_AUTH_MODE"] = "token"
+
+
+def connect_ray(ray, address: str | None) -> None:
+    """``ray.init`` on the cluster at ``address`` ("HOST:PORT" or "auto"; None starts a local instance), or a
+    named error (``ray_auth_mode`` says what a head started by ``ray start`` wants). An address where nothing
+    answers fails within ``RAY_CONNECT_S`` seconds, naming it."""
+    import os
+    import socket
+
+    if address not in (None, "auto"):
+        host, _, port = str(address).rpartition(":")
+        if not host or not port.isdigit():
+            raise ValueError(f"--address {address!r} is invalid: allowed: HOST:PORT of a Ray head (e.g. "
+                             "127.0.0.1:6379) or 'auto'")
+        try:
+            socket.create_connection((host, int(port)), timeout=RAY_CONNECT_S).close()
+        except OSError as exc:
+            raise ValueError(f"--address {address}: nothing answers there ({exc.strerror or exc}); start the head "
+                             f"with `ray start --head --port {port}` or give its address as `ray start` printed it") from None
+    try:
+        ray.init(address=address, include_dashboard=False, log_to_driver=False)
+    except Exception as exc:      # Ray's AuthenticationError, ConnectionError, RuntimeError, ...: named, not raw
+        mode = os.environ.get("RAY_AUTH_MODE", "unset")
+        raise ValueError(f"--address {address}: Ray could not connect ({type(exc).__name__}: {str(exc)[:300]}); "
+                         f"RAY_AUTH_MODE is {mode}. A head started by `ray start --head` wants token "
+                         "authentication: run the sweep with RAY_AUTH_MODE=token (set before ray is imported) and "
+                         "the head's token (~/.ray/auth_token, copied to this machine, or RAY_AUTH_TOKEN)") from None
 
 
 # ------------------------------------------------------------------------------------------- evaluation
@@ -513,12 +588,16 @@ def score(sweep: Sweep, root: str | Path, jobs: int = 2, log=print) -> dict:
     with its two-level bootstrap interval and McNemar's paired p-value; with ``compare``, per arm, condition and
     level, each group against the ``compare`` group, and the difference of their drops from clean sensing.
     The three steps: ``_score_jobs`` plans what to play, ``_play`` plays what ``evaluations.json`` lacks, and
-    ``_tabulate`` turns the outcomes into the tables."""
+    ``_tabulate`` turns the outcomes into the tables. ``root`` is locked while it is written (``runs.locked``)."""
+    plan = _evaluation_plan(sweep)
+    root = runs.make_folder(root, "root")
+    with runs.locked(root, "sweep folder"):
+        return _score(sweep, plan, root, jobs, log)
+
+
+def _score(sweep: Sweep, plan: dict, root: Path, jobs: int, log) -> dict:
     from tactile_tutorial.grasp.objects import OBJECT_NAMES
 
-    plan = _evaluation_plan(sweep)
-    root = Path(root)
-    root.mkdir(parents=True, exist_ok=True)
     objects = list(plan["objects"] or OBJECT_NAMES)
     conditions = {"clean": None, **plan["conditions"]}     # "clean" is refused as a condition's name
     where = locate(sweep, root)

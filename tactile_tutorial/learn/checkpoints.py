@@ -24,10 +24,13 @@ from pathlib import Path
 import numpy as np
 
 from tactile_tutorial.extras import require
+from tactile_tutorial.learn import records
 
 MANIFEST, POLICY, OPTIMIZER, NORMALIZATION = "manifest.json", "policy.pth", "optimizer.pth", "normalization.npz"
 RESUME_ARRAYS, RESUME_JSON, RNG = "resume.npz", "resume.json", "rng.pth"
 FORMAT = 1
+MAX_WEIGHTS = 256 << 20
+"""bytes a converted zip's weights may unpack to (a zip bomb is refused before it is unpacked)."""
 
 
 class CheckpointError(ValueError):
@@ -40,7 +43,11 @@ def step_name(step: int) -> str:
 
 
 def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    sha = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            sha.update(block)
+    return sha.hexdigest()
 
 
 def digest(folder: str | Path) -> str:
@@ -48,7 +55,10 @@ def digest(folder: str | Path) -> str:
     path = Path(folder) / MANIFEST
     if not path.exists():
         raise CheckpointError(f"{Path(folder)} is not a checkpoint: it holds no {MANIFEST}")
-    return _sha256(path)
+    try:
+        return hashlib.sha256(records.read_bounded(path)).hexdigest()
+    except ValueError as exc:                    # a device or a huge file where the manifest should be
+        raise CheckpointError(str(exc)) from None
 
 
 @dataclass(frozen=True)
@@ -157,11 +167,15 @@ def verify(folder: str | Path, expected_digest: str | None = None) -> dict:
         raise CheckpointError(f"{folder / MANIFEST} has sha256 {got[:12]}... but the model card says "
                               f"{expected_digest[:12]}...: the checkpoint changed after it was evaluated")
     try:
-        manifest = json.loads((folder / MANIFEST).read_text())
-    except json.JSONDecodeError as exc:
-        raise CheckpointError(f"{folder / MANIFEST} is not valid JSON ({exc})") from None
+        manifest = records.read_json(folder / MANIFEST)
+    except ValueError as exc:
+        raise CheckpointError(str(exc)) from None
     if not isinstance(manifest, dict) or manifest.get("format") != FORMAT or not isinstance(manifest.get("files"), dict):
         raise CheckpointError(f"{folder / MANIFEST} is not a format-{FORMAT} checkpoint manifest")
+    try:
+        records.check_manifest(manifest, str(folder / MANIFEST))
+    except records.RecordError as exc:
+        raise CheckpointError(str(exc)) from None
     for name, sha in manifest["files"].items():
         path = folder / name
         if os.sep in name or name.startswith(".") or not path.is_file():
@@ -201,7 +215,10 @@ def read(folder: str | Path, expected_digest: str | None = None, resume: bool = 
         out["optimizer"] = _torch_load(folder / OPTIMIZER)
         with np.load(folder / RESUME_ARRAYS, allow_pickle=False) as arrays:
             out["resume_arrays"] = {k: arrays[k] for k in arrays.files}
-        out["resume_json"] = json.loads((folder / RESUME_JSON).read_text())
+        try:
+            out["resume_json"] = records.read_json(folder / RESUME_JSON)
+        except ValueError as exc:
+            raise CheckpointError(str(exc)) from None
         out["rng"] = _torch_load(folder / RNG)
     return out
 
@@ -232,14 +249,26 @@ def convert_sb3(zip_path: str | Path, stats_path: str | Path | None, folder: str
 
     torch = require("torch", purpose="converting a checkpoint")
     zip_path = Path(zip_path)
+
+    def weights(archive, name):
+        size = archive.getinfo(name).file_size          # what it unpacks to, before it is unpacked
+        if size > MAX_WEIGHTS:
+            raise CheckpointError(f"{zip_path}: {name} unpacks to {size} bytes; allowed: at most {MAX_WEIGHTS} (a "
+                                  "policy of this tutorial is under 1 MB): refused unread")
+        return torch.load(io.BytesIO(archive.read(name)), map_location="cpu", weights_only=True)
+
     try:
         with zipfile.ZipFile(zip_path) as archive:
-            policy = torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
-            names = archive.namelist()
-            optimizer = (torch.load(io.BytesIO(archive.read("policy.optimizer.pth")), map_location="cpu",
-                                    weights_only=True) if "policy.optimizer.pth" in names else None)
-    except (zipfile.BadZipFile, KeyError, RuntimeError, OSError) as exc:
-        raise CheckpointError(f"{zip_path} is not an SB3 checkpoint zip with a weights-only policy.pth ({exc})") from None
+            policy = weights(archive, "policy.pth")
+            optimizer = weights(archive, "policy.optimizer.pth") if "policy.optimizer.pth" in archive.namelist() \
+                else None
+    except CheckpointError:
+        raise
+    except Exception as exc:   # a bad zip, a missing entry, or what torch's weights-only unpickler refuses
+        raise CheckpointError(f"{zip_path} is not an SB3 checkpoint zip with a weights-only policy.pth "
+                              f"({type(exc).__name__}: {str(exc)[:200]})") from None
+    if not isinstance(policy, dict) or not all(isinstance(v, torch.Tensor) for v in policy.values()):
+        raise CheckpointError(f"{zip_path}: policy.pth holds a {type(policy).__name__}, not a state dict of tensors")
 
     class Restricted(pickle.Unpickler):
         def find_class(self, module, name):
@@ -251,11 +280,15 @@ def convert_sb3(zip_path: str | Path, stats_path: str | Path | None, folder: str
     normalization = None
     if stats_path is not None and Path(stats_path).exists():
         try:
-            vecnorm = Restricted(io.BytesIO(Path(stats_path).read_bytes())).load()
-        except (pickle.UnpicklingError, EOFError, AttributeError, ValueError) as exc:
+            vecnorm = Restricted(io.BytesIO(records.read_bounded(stats_path))).load()
+        except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, TypeError, IndexError) as exc:
             if isinstance(exc, CheckpointError):
                 raise
             raise CheckpointError(f"{stats_path} is not a VecNormalize statistics file ({exc})") from None
-        normalization = Normalization.of(vecnorm)
+        try:
+            normalization = Normalization.of(vecnorm)
+        except (AttributeError, TypeError, ValueError, KeyError) as exc:
+            raise CheckpointError(f"{stats_path} holds a {type(vecnorm).__name__}, not VecNormalize statistics "
+                                  f"({exc})") from None
     return write(folder, {**meta, "converted_from": {Path(zip_path).name: _sha256(zip_path)}}, policy, optimizer,
                  normalization)

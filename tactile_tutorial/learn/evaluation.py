@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from tactile_tutorial import seeds
-from tactile_tutorial.checks import check_array, check_number, shown
+from tactile_tutorial.checks import check_array, check_flag, check_number, shown
 from tactile_tutorial.extras import require
 from tactile_tutorial.grasp.env import TactileGraspEnv
 from tactile_tutorial.grasp.rollout import as_policy, idle_policy, rollout
@@ -217,6 +217,14 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: s
     """
     from tactile_tutorial.learn import checkpoints
 
+    if not isinstance(getattr(env, "unwrapped", None), TactileGraspEnv):
+        raise TypeError(f"load_policy: env={shown(env)} is invalid: allowed: a TactileGraspEnv (or a wrapper of one) "
+                        "to check the checkpoint's observation and physics step against")
+    if expected_digest is not None and not (isinstance(expected_digest, str) and len(expected_digest) == 64
+                                            and set(expected_digest) <= set("0123456789abcdef")):
+        raise ValueError(f"load_policy: expected_digest={shown(expected_digest)} is invalid: allowed: None or a "
+                         "sha256 digest, 64 hex digits (a model card's 'sha256')")
+    check_flag("load_policy: other_physics", other_physics)
     sb3 = require("stable_baselines3", purpose="loading a trained policy")
     gym_spaces = require("gymnasium").spaces
     path = resolve_checkpoint(checkpoint)

@@ -51,9 +51,9 @@ def moving_average(x, n: int) -> np.ndarray:
         x = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
         x = None
-    if x is None or x.ndim != 1:
+    if x is None or x.ndim != 1 or not len(x):
         raise ValueError(f"moving_average: x of {'non-numbers' if x is None else f'shape {x.shape}'} is invalid: "
-                         "allowed: a 1-D array of numbers (NaN allowed)")
+                         "allowed: a 1-D array of at least one number (NaN allowed)")
     ok = np.isfinite(x)
     kernel = np.ones(n)
     num = np.convolve(np.where(ok, x, 0.0), kernel, mode="same")
@@ -68,6 +68,11 @@ def seed_curves(runs: list[dict], column: str = "return", width: int = 4096, sou
     if not isinstance(runs, (list, tuple)) or not runs:
         raise ValueError(f"seed_curves: runs={shown(runs)} is invalid: allowed: a non-empty list of runs "
                          "(runs.load_logs)")
+    for k, run in enumerate(runs):
+        log = run.get(source) if isinstance(run, dict) else None
+        if not (hasattr(log, "keys") and "step" in log and column in log and len(log["step"])):
+            raise ValueError(f"seed_curves: runs[{k}]={shown(run)} is invalid: allowed: a run of runs.load_logs whose "
+                             f"{source!r} log holds at least one row of 'step' and {column!r}")
     until = max(int(r[source]["step"].max()) for r in runs)
     curves = [binned(r[source]["step"], r[source][column], width, until)[1] for r in runs]
     grid = binned(runs[0][source]["step"], runs[0][source][column], width, until)[0]

@@ -8,6 +8,7 @@ torch, numpy and Python RNGs, the episode sums not yet logged and SB3's pending 
 """
 from __future__ import annotations
 
+import os
 import random
 from collections import deque
 from pathlib import Path
@@ -37,14 +38,50 @@ def resumable_state(out: Path) -> dict | None:
         if (out / runs.MODEL_CARD).exists():
             raise RunExists(f"{out} holds a model card but no {runs.STATE}: it is not a run this version can "
                             "resume; use a new folder or pass overwrite=True (--overwrite)")
-        if out.exists():
-            runs.clear_run(out)  # logs of a run killed before its first checkpoint: nothing was committed
+        check_only_run_files(out, "train")
+        runs.clear_run(out)  # logs of a run killed before its first checkpoint: nothing was committed
         return None
     state = runs.read_state(out)
     if not state.get("checkpoint") or "config" not in state:
         raise RunExists(f"{out} holds a finished run without a resumable checkpoint (a shipped or converted run); "
                         "use a new folder, or pass overwrite=True (--overwrite) to replace it")
     return state
+
+
+def check_only_run_files(out: Path, what: str) -> None:
+    """Refuse to write (``train``) or clear (``overwrite``) a folder holding files no run writes: it is not a run
+    folder, and nothing in it is deleted."""
+    foreign = runs.foreign_files(out)
+    if foreign:
+        shown = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5 else "")
+        raise RunExists(f"{out} is not a run folder: it holds {shown}, which no run writes; {what} would "
+                        "delete in it, so it is refused: train into a new or empty folder")
+
+
+def cut_logs(out: Path, saved: dict) -> None:
+    """Cut a resumed run's logs back to its checkpoint: each CSV to the rows it had then (``state["logs"]``),
+    each TensorBoard file to its size then, and the TensorBoard files begun since removed (runs recorded before
+    ``state["tensorboard"]`` keep theirs as they are)."""
+    for name, rows in saved["logs"].items():
+        if (out / name).exists():
+            runs.keep_rows(out / name, rows)
+    sizes = saved.get("tensorboard")
+    if sizes is None:
+        return
+    for path in out.glob("events.out.tfevents.*"):
+        if path.name not in sizes:
+            path.unlink()
+        elif path.stat().st_size > sizes[path.name]:
+            os.truncate(path, sizes[path.name])
+
+
+def tensorboard_sizes(out: Path, logger) -> dict:
+    """The size of each TensorBoard file of ``out`` after flushing ``logger``'s writers: where ``cut_logs`` cuts
+    them back to (SB3 flushes after every record it writes, so a size is always at a record's end)."""
+    for output in logger.output_formats:
+        if hasattr(output, "writer") and hasattr(output.writer, "flush"):
+            output.writer.flush()
+    return {p.name: p.stat().st_size for p in sorted(out.glob("events.out.tfevents.*"))}
 
 
 def check_same_run(out: Path, saved: dict, asked: dict) -> None:
@@ -130,10 +167,12 @@ def snapshot(model, base_envs, sums) -> tuple[dict, dict]:
     return arrays, extra
 
 
-def restore(model, vecnorm, base_envs, saved) -> tuple[list, dict]:
-    """Continue ``model`` from a checkpoint read with ``checkpoints.read(..., resume=True)``; returns the episode
-    sums not yet logged and the pending log values (``restore_pending_log``)."""
+def restore(model, vecnorm, base_envs, saved, folder: Path) -> tuple[list, dict]:
+    """Continue ``model`` from the checkpoint ``folder`` read with ``checkpoints.read(..., resume=True)`` (into
+    ``saved``); returns the episode sums not yet logged and the pending log values (``restore_pending_log``).
+    A checkpoint whose resume state does not fit the run (another number of envs) is refused by name."""
     torch = require("torch", purpose="resuming training")
+    check_resume_state(saved, len(base_envs), folder)
     model.policy.load_state_dict(saved["policy"])
     model.policy.optimizer.load_state_dict(saved["optimizer"])
     if vecnorm is not None:
@@ -151,6 +190,29 @@ def restore(model, vecnorm, base_envs, saved) -> tuple[list, dict]:
     random.setstate(_tupled(extra["python_rng"]))
     torch.set_rng_state(saved["rng"]["torch"])
     return extra["episode_sums"], extra["logger"]
+
+
+def check_resume_state(saved: dict, n_envs: int, folder: Path) -> None:
+    """Refuse a checkpoint's resume state that is not one state per training env (``n_envs``) of the shapes
+    ``snapshot`` writes, naming the file and the field."""
+    from tactile_tutorial.learn.checkpoints import CheckpointError
+
+    extra, arrays = saved["resume_json"], saved["resume_arrays"]
+    if not isinstance(extra, dict):
+        raise CheckpointError(f"{folder / 'resume.json'} is invalid: allowed: a JSON object, not {type(extra).__name__}")
+    for key in ("envs", "monitor_rewards", "episode_sums"):
+        if not isinstance(extra.get(key), list) or len(extra[key]) != n_envs:
+            found = len(extra[key]) if isinstance(extra.get(key), list) else repr(extra.get(key))[:40]
+            raise CheckpointError(f"{folder / 'resume.json'}: {key} holds {found} entries for a run of {n_envs} "
+                                  "envs (n_envs): the checkpoint is not this run's; resume from another checkpoint "
+                                  "or train again with overwrite")
+    for key in ("last_obs", "last_episode_starts"):
+        if key not in arrays or len(arrays[key]) != n_envs:
+            raise CheckpointError(f"{folder / 'resume.npz'}: {key} is not one row per env of {n_envs} (n_envs)")
+    for key in ("num_timesteps", "n_updates"):
+        if not isinstance(extra.get(key), int) or isinstance(extra.get(key), bool) or extra[key] < 0:
+            raise CheckpointError(f"{folder / 'resume.json'}: {key}={extra.get(key)!r} is invalid: allowed: an "
+                                  "integer >= 0")
 
 
 def _jsonable(value):

@@ -14,16 +14,20 @@ read it through this module only:
       progress.csv, events.*  SB3's per-update log (CSV, appended across resumes; TensorBoard)
       model_card.json         written by evaluation: command, config, versions, the checkpoint's digest, outcomes
 
-``reproduce`` lays runs out as ``<arm>_seed<k>`` beside ``results.json`` and ``results.md``.
+``reproduce`` lays runs out as ``<arm>_seed<k>`` beside ``results.json`` and ``results.md``. A process writing
+a folder (a run, a sweep's or reproduce's root) holds its lock (``locked``): a second writer is refused by name.
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import os
 from pathlib import Path
 
 import numpy as np
+
+from tactile_tutorial.learn import records
 
 STATE, CHECKPOINTS, MODEL_CARD = "state.json", "checkpoints", "model_card.json"
 EPISODES, VALIDATION, PROGRESS = "episodes.csv", "validation.csv", "progress.csv"
@@ -78,13 +82,88 @@ def drop_unreferenced_checkpoints(run_dir: str | Path, state: dict) -> None:
             shutil.rmtree(path, ignore_errors=True)
 
 
+RUN_FILES = (STATE, EPISODES, VALIDATION, PROGRESS, MODEL_CARD, "best.zip", "checkpoint.zip",
+             "best_vecnormalize.pkl", "vecnormalize.pkl")
+"""The files ``train`` (and older versions of it) and evaluation write in a run folder, beside ``checkpoints/``
+and TensorBoard's ``events.out.tfevents.*``."""
+
+
+def foreign_files(run_dir: str | Path) -> list[str]:
+    """What a folder holds that no run writes (sorted names): a folder with any is not a run, and ``train``
+    never deletes in it. Temporaries of an atomic write (``*.tmp``) and checkpoint folders count as a run's."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        return []
+    ours = set(RUN_FILES) | {CHECKPOINTS}
+    foreign = [p.name for p in run_dir.iterdir() if p.name not in ours and not p.name.startswith("events.out.tfevents.")
+               and not (p.name.endswith(".tmp") and p.name[:-4] in ours)]
+    folder = run_dir / CHECKPOINTS
+    if folder.is_dir():
+        foreign += [f"{CHECKPOINTS}/{p.name}" for p in folder.iterdir()
+                    if not (p.is_dir() and (p.name.startswith("step_") or p.name.startswith(".step_")))]
+    elif folder.exists():
+        foreign.append(CHECKPOINTS)
+    return sorted(foreign)
+
+
+def make_folder(path, parameter: str) -> Path:
+    """``path`` as a folder to write (made with its parents if new): a named error, naming ``parameter``, for an
+    empty path, a path through a file (``/dev/null``, ``FILE/sub``), one that cannot be made or is not writable."""
+    if not isinstance(path, (str, Path)) or not str(path).strip():
+        raise ValueError(f"{_named(parameter, path)} is invalid: allowed: the path of a folder")
+    folder = Path(path)
+    for parent in [folder, *folder.parents]:
+        if parent.exists() and not parent.is_dir():
+            raise ValueError(f"{_named(parameter, path)} is invalid: {parent} exists and is not a folder; allowed: "
+                             "the path of a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"{_named(parameter, path)}: the folder cannot be made ({exc.strerror or exc})") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"{_named(parameter, path)} is invalid: the folder is not writable")
+    return folder
+
+
+def _named(parameter: str, value) -> str:
+    """A parameter and its value as an error names them: ``--out 'x'`` for a flag, ``out_dir='x'`` otherwise."""
+    shown = repr(str(value)) if isinstance(value, (str, Path)) else repr(value)
+    return f"{parameter} {shown}" if parameter.startswith("--") else f"{parameter}={shown}"
+
+
+class RunBusy(ValueError):
+    """Another process is writing this folder (it holds the folder's lock)."""
+
+
+@contextlib.contextmanager
+def locked(folder: str | Path, what: str = "run folder"):
+    """Hold ``folder``'s lock while writing it: an OS lock (``flock``) on the folder itself, so nothing is
+    written into it and the kernel frees it when the process ends, a killed one too. A second writer (``train``,
+    ``sweep``, ``reproduce``) is refused with ``RunBusy``. The folder must exist. Where the OS has no ``flock``
+    (Windows) the lock is a no-op."""
+    try:
+        import fcntl
+    except ImportError:   # pragma: no cover - not on Linux or macOS
+        yield
+        return
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise RunBusy(f"{folder} is being written by another process (a train, sweep or reproduce into the "
+                          f"same {what}): wait for it to finish or stop it; two writers would mix their logs") from None
+        yield
+    finally:
+        os.close(fd)
+
+
 def clear_run(run_dir: str | Path) -> None:
     """Delete what ``train`` writes in a run folder (for ``overwrite``), nothing else."""
     import shutil
 
     run_dir = Path(run_dir)
-    for name in (STATE, EPISODES, VALIDATION, PROGRESS, MODEL_CARD, "best.zip", "checkpoint.zip",
-                 "best_vecnormalize.pkl", "vecnormalize.pkl"):
+    for name in RUN_FILES:
         (run_dir / name).unlink(missing_ok=True)
     shutil.rmtree(run_dir / CHECKPOINTS, ignore_errors=True)
     for path in run_dir.glob("events.out.tfevents.*"):
@@ -99,25 +178,26 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _read_json(run_dir: str | Path, name: str, missing: str) -> dict:
+def _read_json(run_dir: str | Path, name: str, missing: str):
     """``run_dir/name`` parsed; a named error if it is absent (``missing`` says what to do) or not JSON."""
     path = Path(run_dir) / name
     if not path.exists():
         raise FileNotFoundError(f"{Path(run_dir)} holds no {name}: {missing}")
-    try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path} is not valid JSON ({exc})") from None
+    return records.read_json(path)
 
 
 def read_state(run_dir: str | Path) -> dict:
-    """A run's ``state.json``; a clear error if the folder holds none."""
-    return _read_json(run_dir, STATE, "it is not a run folder written by `python -m tactile_tutorial train`")
+    """A run's ``state.json``, checked against its schema (``records.check_state``); a clear error if the
+    folder holds none."""
+    state = _read_json(run_dir, STATE, "it is not a run folder written by `python -m tactile_tutorial train`")
+    return records.check_state(state, str(Path(run_dir) / STATE))
 
 
 def read_model_card(run_dir: str | Path) -> dict:
-    """A run's ``model_card.json``; a clear error if the folder holds none or it is not JSON."""
-    return _read_json(run_dir, MODEL_CARD, "evaluate the run first (`python -m tactile_tutorial results` or `sweep`)")
+    """A run's ``model_card.json``, checked against its schema (``records.check_card``); a clear error if the
+    folder holds none or it is not JSON."""
+    card = _read_json(run_dir, MODEL_CARD, "evaluate the run first (`python -m tactile_tutorial results` or `sweep`)")
+    return records.check_card(card, str(Path(run_dir) / MODEL_CARD))
 
 
 def write_model_card(run_dir: str | Path, card: dict) -> None:
@@ -155,15 +235,19 @@ def count_rows(path: str | Path) -> int:
     path = Path(path)
     if not path.exists() or not path.stat().st_size:
         return 0
-    return max(len(path.read_text().splitlines()) - 1, 0)
+    return max(len(path.read_bytes().splitlines()) - 1, 0)
 
 
 def keep_rows(path: str | Path, rows: int) -> None:
-    """Cut a CSV log back to its header and first ``rows`` data rows (a resume's point), atomically. By rows, not
-    bytes: the progress log's header may have been rewritten with more columns since."""
-    lines = Path(path).read_text().splitlines()
-    if lines:
-        atomic_write_text(path, "".join(line + "\n" for line in lines[:rows + 1]))
+    """Cut a CSV log back to its header and first ``rows`` data rows (a resume's point), atomically, each line
+    with the ending it was written with. By rows, not bytes: the progress log's header may have been rewritten
+    with more columns since. A log already that short is not touched."""
+    path = Path(path)
+    lines = path.read_bytes().splitlines(keepends=True)
+    if len(lines) > rows + 1:
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_bytes(b"".join(lines[:rows + 1]))
+        os.replace(tmp, path)
 
 
 def load_logs(run_dir: str | Path) -> dict:

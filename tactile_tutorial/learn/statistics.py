@@ -18,6 +18,10 @@ from tactile_tutorial.checks import check_array, check_number
 PERMUTATION_LIMIT = 1_000_000
 """``seed_permutation_test`` enumerates at most this many relabellings (C(20, 10) = 184,756 is fine; C(40, 20)
 would take days): more seeds than that get a clear error, not a hang."""
+MAX_BOOT = 1_000_000
+"""the most replicates a bootstrap interval draws (100 times the default 10,000): each draws an index per training
+run and per evaluation seed at once, 8 bytes each (0.8 GB at 10**6 replicates of 100 seeds), so 10**10 would fill
+the memory, not sharpen the interval."""
 
 
 def check_counts(where: str, successes, n, names=("successes", "n")) -> None:
@@ -138,14 +142,20 @@ def bootstrap_interval(outcomes, n_boot: int = 10_000, level: float = 0.95, seed
     replacement (rliable's practice), and the percentile interval of the replicates' mean is returned. With
     ``paired_with`` (the other arm's outcomes, same seeds) the statistic is the mean of ``outcomes`` minus the
     mean of ``paired_with``, resampling the evaluation seeds jointly (the pairing) and each arm's runs apart.
+    ``n_boot`` replicates, from 100 to ``MAX_BOOT`` (10**6); ``seed`` (an integer >= 0) seeds their draws.
     """
-    check_number("n_boot", n_boot, low=100, integer=True)
-    check_number("level", level, low=0, low_open=True, high=0.999)
+    _check_bootstrap("bootstrap_interval", n_boot, level, seed)
     a = _outcome_matrix("outcomes", outcomes)
     b = None if paired_with is None else _outcome_matrix("paired_with", paired_with)
     if b is not None and b.shape[1] != a.shape[1]:
         raise ValueError(f"paired_with has {b.shape[1]} evaluation seeds, outcomes {a.shape[1]}: allowed: the same seeds")
     return _two_level(a, b, n_boot, level, seed)
+
+
+def _check_bootstrap(where: str, n_boot, level, seed) -> None:
+    check_number(f"{where}: n_boot", n_boot, low=100, high=MAX_BOOT, integer=True)
+    check_number(f"{where}: level", level, low=0, low_open=True, high=0.999)
+    check_number(f"{where}: seed", seed, low=0, integer=True)
 
 
 def _two_level(a: np.ndarray, b: np.ndarray | None, n_boot: int, level: float, seed: int) -> tuple[float, float]:
@@ -170,9 +180,9 @@ def drop_difference_interval(clean_a, noisy_a, clean_b, noisy_b, n_boot: int = 1
 
     All four are (training runs, evaluation seeds) 0/1 arrays on the same seeds; each group's clean and noisy
     outcomes come from the same runs. Each replicate resamples the evaluation seeds jointly (all four share
-    them) and each group's runs apart (its clean and noisy rows together)."""
-    check_number("n_boot", n_boot, low=100, integer=True)
-    check_number("level", level, low=0, low_open=True, high=0.999)
+    them) and each group's runs apart (its clean and noisy rows together). ``n_boot``, ``level`` and ``seed`` as
+    for ``bootstrap_interval``."""
+    _check_bootstrap("drop_difference_interval", n_boot, level, seed)
     ca, na = _outcome_matrix("clean_a", clean_a), _outcome_matrix("noisy_a", noisy_a)
     cb, nb = _outcome_matrix("clean_b", clean_b), _outcome_matrix("noisy_b", noisy_b)
     if ca.shape != na.shape or cb.shape != nb.shape or ca.shape[1] != cb.shape[1]:

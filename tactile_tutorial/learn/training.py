@@ -28,7 +28,8 @@ from tactile_tutorial.grasp.objects import PAPER_OBJECTS, object_names
 from tactile_tutorial.grasp.rollout import idle_policy, rollout
 from tactile_tutorial.learn import resume, runs
 from tactile_tutorial.learn.evaluation import LearnedPolicy, success_rates
-from tactile_tutorial.learn.records import physics_step, run_env, with_legacy_fields
+from tactile_tutorial.learn.records import (LOG_STD_RANGE, MAX_LAYER, MAX_LAYERS, physics_step, run_env,
+                                            with_legacy_fields)
 
 
 @dataclass(frozen=True)
@@ -116,20 +117,20 @@ class TrainConfig:
         check_number("TrainConfig.n_validation", self.n_validation, low=0, high=seeds.VALIDATION_STAGGER,
                      integer=True)
         check_number("TrainConfig.seed", self.seed, low=0, high=999, integer=True)
-        check_number("TrainConfig.learning_rate", self.learning_rate, low=0, low_open=True)
+        check_number("TrainConfig.learning_rate", self.learning_rate, low=0, high=1, low_open=True)  # Adam: a step
         check_number("TrainConfig.gamma", self.gamma, low=0, high=1)
         check_number("TrainConfig.gae_lambda", self.gae_lambda, low=0, high=1)
         check_number("TrainConfig.clip_range", self.clip_range, low=0, low_open=True)
-        check_number("TrainConfig.ent_coef", self.ent_coef, low=0)
-        check_number("TrainConfig.log_std_init", self.log_std_init)
+        check_number("TrainConfig.ent_coef", self.ent_coef, low=0, high=1)   # beyond 1 the bonus is all PPO sees
+        check_number("TrainConfig.log_std_init", self.log_std_init, *LOG_STD_RANGE)
         for name in ("touch", "normalize_reward", "normalize_observation", "fold_idle_prefix", "mask_ignored_actions"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ValueError(f"TrainConfig.{name}={getattr(self, name)!r} is invalid: allowed: True or False")
         widths = self.net_arch
-        if not isinstance(widths, (tuple, list)) or not widths or not all(
-                isinstance(w, (int, np.integer)) and not isinstance(w, bool) and w >= 1 for w in widths):
-            raise ValueError(f"TrainConfig.net_arch={widths!r} is invalid: allowed: a tuple of layer widths, "
-                             "integers >= 1, e.g. (128, 128)")
+        if not isinstance(widths, (tuple, list)) or not 1 <= len(widths) <= MAX_LAYERS or not all(
+                isinstance(w, (int, np.integer)) and not isinstance(w, bool) and 1 <= w <= MAX_LAYER for w in widths):
+            raise ValueError(f"TrainConfig.net_arch={widths!r} is invalid: allowed: a tuple of 1 to {MAX_LAYERS} layer "
+                             f"widths, integers from 1 to {MAX_LAYER}, e.g. (128, 128)")
         if not isinstance(self.objects, (tuple, list)):
             raise ValueError(f"TrainConfig.objects={self.objects!r} is invalid: allowed: a tuple of object names, "
                              "e.g. ('column', 'sphere')")
@@ -306,6 +307,20 @@ def build_ppo(config: TrainConfig, verbose: int = 0):
     return model, venv, venv if normalized else None, monitors
 
 
+class Diverged(ValueError):
+    """Training made the policy's weights non-finite: no checkpoint is written from them."""
+
+    @classmethod
+    def check(cls, model, out: Path, state: dict) -> None:
+        """Raise if any of ``model``'s policy weights is not finite, naming them and the checkpoint that stands."""
+        torch = require("torch", purpose="training PPO")
+        broken = [name for name, tensor in model.policy.state_dict().items() if not bool(torch.isfinite(tensor).all())]
+        if broken:
+            raise cls(f"training {out} diverged: the policy's {', '.join(broken[:3])} hold non-finite values at "
+                      f"step {model.num_timesteps}, so no checkpoint was written (the last one, "
+                      f"{state.get('checkpoint')}, stands); lower learning_rate, ent_coef or the reward scales")
+
+
 class Checkpointer:
     """Takes a run's checkpoints: validate, write the checkpoint (``checkpoints.write``), then ``state.json`` (the
     commit), then drop the checkpoints nothing points at. ``state`` is the run's state, updated in place."""
@@ -320,6 +335,8 @@ class Checkpointer:
 
         torch = require("torch", purpose="training PPO")
         config, out, model, state, vecnorm = self.config, self.out, self.model, self.state, self.vecnorm
+        weights = model.policy.state_dict()
+        Diverged.check(model, out, state)     # never a checkpoint that cannot act: the run stops at its last finite one
         state["steps"] = int(model.num_timesteps)
         state["wall_time"] = self.base_wall + time.time() - self.started
         folder = f"{runs.CHECKPOINTS}/{checkpoints.step_name(state['steps'])}"
@@ -335,12 +352,13 @@ class Checkpointer:
         meta = {"step": state["steps"], "config": state["config"], "versions": state["versions"],
                 "observation_shape": list(self.venv.observation_space.shape),
                 "action_shape": list(self.venv.action_space.shape)}
-        checkpoints.write(out / folder, meta, model.policy.state_dict(), model.policy.optimizer.state_dict(),
+        checkpoints.write(out / folder, meta, weights, model.policy.optimizer.state_dict(),
                           vecnorm and checkpoints.Normalization.of(vecnorm), arrays, extra,
                           {"torch": torch.get_rng_state()})
         state["checkpoint"] = folder
         state["logs"] = {name: runs.count_rows(out / name) for name in (runs.EPISODES, runs.VALIDATION, runs.PROGRESS)
                          if (out / name).exists()}
+        state["tensorboard"] = resume.tensorboard_sizes(out, model.logger)
         runs.atomic_write_text(out / runs.STATE, json.dumps(state, indent=1))
         runs.drop_unreferenced_checkpoints(out, state)
 
@@ -414,38 +432,43 @@ def train(config: TrainConfig, out_dir: str | Path, progress_bar: bool = True, v
     torch = require("torch", purpose="training PPO")
     sb3 = require("stable_baselines3", purpose="training PPO")
     torch.set_num_threads(1)  # with 2 threads and a second busy process PPO fell from 1,700 to 61 steps/s
-    out = Path(out_dir)
-    if overwrite and out.exists():
-        runs.clear_run(out)
-    saved = resume.resumable_state(out)
-    out.mkdir(parents=True, exist_ok=True)
-    if saved is not None:
-        resume.check_same_run(out, saved, config.to_json())
-    model, venv, vecnorm, monitors = build_ppo(config, verbose)
-    state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0, "versions": versions(), "checkpoint": None,
-             "best": None, "logs": {}}
-    sums, pending = [dict() for _ in range(config.n_envs)], {}
-    if saved is not None:
-        state.update(saved)
-        saved_checkpoint = checkpoints.read(out / saved["checkpoint"], resume=True)
-        for name, rows in saved["logs"].items():  # rows written after the checkpoint are written again
-            if (out / name).exists():
-                runs.keep_rows(out / name, rows)
-        sums, pending = resume.restore(model, vecnorm, monitors, saved_checkpoint)
-    state["config"] = config.to_json()
-    progress = type("ProgressWriter", (resume.ProgressCSV, sb3.common.logger.KVWriter), {})(out / runs.PROGRESS)
-    logger = sb3.common.logger.Logger(str(out), [progress, sb3.common.logger.TensorBoardOutputFormat(str(out))])
-    model.set_logger(logger)
-    resume.restore_pending_log(logger, pending)
-    checkpointer = Checkpointer(config, out, model, venv, vecnorm, monitors, state, sums)
-    remaining = config.total_steps - state["steps"]
-    if remaining > 0:
+    out = runs.make_folder(out_dir, "out_dir")
+    with runs.locked(out):
+        if overwrite:
+            resume.check_only_run_files(out, "overwrite")
+            runs.clear_run(out)
+        saved = resume.resumable_state(out)
+        if saved is not None:
+            resume.check_same_run(out, saved, config.to_json())
+        model, venv, vecnorm, monitors = build_ppo(config, verbose)
+        state = {"steps": 0, "wall_time": 0.0, "best_validation": -1.0, "versions": versions(), "checkpoint": None,
+                 "best": None, "logs": {}}
+        sums, pending = [dict() for _ in range(config.n_envs)], {}
+        if saved is not None:
+            state.update(saved)
+            saved_checkpoint = checkpoints.read(out / saved["checkpoint"], resume=True)
+            sums, pending = resume.restore(model, vecnorm, monitors, saved_checkpoint, out / saved["checkpoint"])
+            if state["steps"] >= config.total_steps:     # nothing to do: the folder is left byte for byte
+                venv.close()
+                return model
+            resume.cut_logs(out, saved)                  # what was written after the checkpoint is written again
+        state["config"] = config.to_json()
+        progress = type("ProgressWriter", (resume.ProgressCSV, sb3.common.logger.KVWriter), {})(out / runs.PROGRESS)
+        logger = sb3.common.logger.Logger(str(out), [progress, sb3.common.logger.TensorBoardOutputFormat(str(out))])
+        model.set_logger(logger)
+        resume.restore_pending_log(logger, pending)
+        checkpointer = Checkpointer(config, out, model, venv, vecnorm, monitors, state, sums)
         # one learn() call, so the linear learning-rate decay runs over the whole run (also when resumed)
-        model.learn(remaining, callback=callbacks(out, sums, checkpointer, config.checkpoint_every),
-                    reset_num_timesteps=False, progress_bar=progress_bar)
+        try:
+            model.learn(config.total_steps - state["steps"], callback=callbacks(out, sums, checkpointer,
+                                                                                config.checkpoint_every),
+                        reset_num_timesteps=False, progress_bar=progress_bar)
+        except ValueError:         # torch refusing a distribution of NaNs mid-update: say that the run diverged
+            Diverged.check(model, out, state)
+            raise
         if model.num_timesteps > state["steps"]:
             checkpointer()
-    venv.close()
+        venv.close()
     return model
 
 
@@ -464,6 +487,11 @@ def convert_run(run_dir: str | Path) -> Path:
     legacy = run_dir / "best.zip"
     if not legacy.exists():
         raise FileNotFoundError(f"{run_dir} holds no best.zip: nothing to convert")
+    missing = [name for name in ("config", "best_step", "versions") if name not in state]
+    if missing:
+        raise ValueError(f"{run_dir / runs.STATE} lacks {missing}: the state of an older run names its config, the "
+                         "step of its best checkpoint and the versions it ran; convert only a run folder written by "
+                         "an older `python -m tactile_tutorial train`")
     config = TrainConfig.from_json(state["config"])
     env = run_env(state["config"], objects=config.objects)
     folder = f"{runs.CHECKPOINTS}/{checkpoints.step_name(state['best_step'])}"

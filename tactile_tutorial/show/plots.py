@@ -7,15 +7,55 @@ local ``x`` (see ``pads.py``). Every heatmap here is drawn with ``origin="lower"
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import matplotlib.colors as mcolors
 import matplotlib.pyplot as plt
 import numpy as np
+
+from tactile_tutorial.checks import check_number, shown
 
 DEFAULT_CMAP = "inferno"
 
 
 ARM_COLORS = {"touch": "C0", "no_touch": "C1"}
 """one colour per arm in every notebook's figures: with touch blue, without touch orange."""
+
+
+def check_entries(name: str, value, allowed: str, mapping: bool = False, keys=()):
+    """``value`` if it holds at least one entry, else ``ValueError`` naming ``name`` and saying ``allowed``.
+
+    With ``mapping`` it must be a dict (holding every one of ``keys``), returned as it is; otherwise a sequence
+    or any other iterable but a dict or a string (a list, a tuple, an array along its first axis), returned as a
+    list. The figure helpers check their inputs with it before numpy or matplotlib fail on an empty one."""
+    if mapping:
+        entries = value if isinstance(value, Mapping) and len(value) else None
+    else:
+        try:
+            entries = None if isinstance(value, (Mapping, str, bytes)) else list(value)
+        except TypeError:       # not iterable (a number, a 0-d array, None)
+            entries = None
+    if not entries:
+        raise ValueError(f"{name}={shown(value)} is invalid: allowed: {allowed}")
+    missing = [k for k in keys if k not in entries]
+    if missing:
+        raise ValueError(f"{name}={shown(value)} is invalid: missing keys {missing}; allowed: {allowed}")
+    return entries
+
+
+def check_image(name: str, image, stacked: bool = False) -> np.ndarray:
+    """``image`` as a float array: a 2-D tactile image ``(rows, cols)`` of at least one taxel (``stacked``: a
+    ``(steps, rows, cols)`` series of them, at least one step), else ``ValueError`` naming ``name``."""
+    try:
+        array = None if isinstance(image, str) else np.asarray(image, dtype=float)
+    except (TypeError, ValueError):
+        array = None
+    if array is None or array.ndim != (3 if stacked else 2) or not array.size:
+        what = "non-numbers" if array is None else f"shape {array.shape}"
+        allowed = ("a (steps, rows, cols) array of tactile images (N), at least one step" if stacked else
+                   "a 2-D tactile image (rows, cols) of forces (N), at least one taxel")
+        raise ValueError(f"{name} of {what} is invalid: allowed: {allowed}")
+    return array
 
 
 def pad_extent(shape: tuple[int, int], pitch: float, stride: int = 1) -> list[float]:
@@ -41,7 +81,7 @@ def tactile_heatmap(ax, image, pitch: float | None = None, stride: int = 1, vmax
     heatmaps can share one. ``gamma < 1`` stretches the low end of the colour scale (a power norm; the
     colour bar still reads in newtons), so light, spread loads stay visible beside concentrated ones.
     """
-    image = np.asarray(image, dtype=float)
+    image = check_image("tactile_heatmap: image", image)
     vmax = float(image.max()) if vmax is None else vmax
     vmax = vmax if vmax > vmin else vmin + 1e-9
     kwargs = dict(origin="lower", cmap=cmap, interpolation="nearest")
@@ -85,8 +125,18 @@ def heatmap_grid(grid: dict, pitch: float | None = None, vmax: float | None = No
     ``strides`` (column title -> stride) draws downsampled images at their true spacing on the pad;
     ``gamma`` as in ``tactile_heatmap``. Returns ``(fig, axes)``, ``axes`` of shape ``(n_rows, n_columns)``.
     """
-    row_names = list(grid)
-    col_names = list(grid[row_names[0]])
+    check_entries("heatmap_grid: grid", grid, "a non-empty dict of row title -> {column title -> 2-D tactile "
+                  "image}", mapping=True)
+    row_names, col_names = list(grid), None
+    for row_name in row_names:
+        row = check_entries(f"heatmap_grid: grid[{row_name!r}]", grid[row_name], "a non-empty dict of column "
+                            "title -> 2-D tactile image, the same columns in every row", mapping=True)
+        col_names = list(row) if col_names is None else col_names
+        if set(row) != set(col_names):
+            raise ValueError(f"heatmap_grid: grid[{row_name!r}] has the columns {list(row)}: allowed: the same "
+                             f"column titles in every row, {col_names}")
+        for col_name in col_names:
+            check_image(f"heatmap_grid: grid[{row_name!r}][{col_name!r}]", row[col_name])
     vmax = max(float(np.max(im)) for row in grid.values() for im in row.values()) if vmax is None else vmax
     fig, axes = plt.subplots(len(row_names), len(col_names), squeeze=False, constrained_layout=True,
                              figsize=(panel_size * len(col_names) + 0.8, panel_size * len(row_names)))
@@ -112,6 +162,9 @@ def heatmap_row(images: dict, pitch: float | None = None, vmax: float | None = N
     ``vmax=None`` takes the largest force over all images. ``strides`` (title -> stride) draws
     downsampled images at their true spacing on the pad. Returns ``(fig, axes)``, ``axes`` one-dimensional.
     """
+    for title in check_entries("heatmap_row: images", images, "a non-empty dict of title -> 2-D tactile image",
+                               mapping=True):
+        check_image(f"heatmap_row: images[{title!r}]", images[title])
     fig, axes = heatmap_grid({"": images}, pitch=pitch, vmax=vmax, suptitle=suptitle, strides=strides,
                              annotate=annotate, cmap=cmap, panel_size=panel_size, label=label,
                              gamma=gamma)
@@ -126,7 +179,12 @@ def frames_and_heatmaps(frames: dict, images: dict, pitch: float | None = None, 
     one colour scale (``vmax=None``: the largest force shown). Returns ``(fig, axes)`` with ``axes[0]``
     the frames and ``axes[1]`` the heatmaps.
     """
-    names = list(images)
+    names = list(check_entries("frames_and_heatmaps: images", images, "a non-empty dict of title -> 2-D tactile "
+                               "image", mapping=True))
+    for name in names:
+        check_image(f"frames_and_heatmaps: images[{name!r}]", images[name])
+    check_entries("frames_and_heatmaps: frames", frames, f"a dict of the titles of images {names} -> RGB frame",
+                  mapping=True, keys=names)
     vmax = max(float(np.max(images[n])) for n in names) if vmax is None else vmax
     aspect = max(f.shape[0] / f.shape[1] for f in frames.values())
     fig, axes = plt.subplots(2, len(names), figsize=(panel_size * len(names) + 0.8, panel_size * (1 + aspect)),
@@ -150,8 +208,9 @@ def heatmap_rgb(image, vmax: float, height: int, cmap: str = DEFAULT_CMAP, grid:
     Each taxel becomes a square block of pixels, the pad seen from above (row 0 at the bottom), with thin
     dark lines between taxels when ``grid`` is set. ``width`` follows from the pad's aspect ratio.
     """
-    image = np.asarray(image, dtype=float)
+    image = check_image("heatmap_rgb: image", image)
     rows, cols = image.shape
+    check_number("heatmap_rgb: height", height, low=rows, integer=True)   # a pixel row per taxel row at least
     cell = max(1, height // rows)
     level = np.clip(image / vmax, 0.0, 1.0)
     rgb = (plt.get_cmap(cmap)(level)[..., :3] * 255).astype(np.uint8)[::-1]   # row 0 at the bottom
@@ -167,6 +226,7 @@ def heatmap_rgb(image, vmax: float, height: int, cmap: str = DEFAULT_CMAP, grid:
 
 def side_by_side(*pictures: np.ndarray, gap: int = 4) -> np.ndarray:
     """Concatenate RGB pictures left to right (padded with black to the tallest), ``gap`` pixels apart."""
+    pictures = check_entries("side_by_side: pictures", pictures, "one or more RGB pictures (height, width, 3)")
     height = max(p.shape[0] for p in pictures)
     parts = []
     for k, p in enumerate(pictures):
@@ -185,6 +245,9 @@ def video_with_heatmap(frames, images, vmax: float, cmap: str = DEFAULT_CMAP) ->
 
     The width is rounded down to an even number of pixels, which video encoders need.
     """
+    frames = check_entries("video_with_heatmap: frames", frames, "a non-empty list of RGB frames (height, width, 3)")
+    images = check_entries("video_with_heatmap: images", images, "a non-empty list of 2-D tactile images, one per "
+                           "frame")
     out = []
     for frame, image in zip(frames, images):
         both = side_by_side(frame, heatmap_rgb(image, vmax, height=frame.shape[0], cmap=cmap))
@@ -198,7 +261,10 @@ def plot_taxel_traces(ax, times, images, taxels=None, title: str | None = None, 
 
     ``taxels`` is a list of ``(i, j)``; by default the three taxels that carry the largest peak force.
     """
-    images = np.asarray(images, dtype=float)
+    images = check_image("plot_taxel_traces: images", images, stacked=True)
+    if np.shape(times) != images.shape[:1]:
+        raise ValueError(f"plot_taxel_traces: times of shape {np.shape(times)} and images of shape {images.shape} "
+                         f"are invalid: allowed: one time per image, times of shape ({len(images)},)")
     if taxels is None:
         flat = images.max(axis=0).ravel()
         taxels = [np.unravel_index(k, images.shape[1:]) for k in np.argsort(flat)[::-1][:3]]
@@ -223,6 +289,8 @@ def frame_with_heatmap_row(frame, images, vmax: float, cell: int = 24, gap: int 
     centred under the frame; the result is cropped to even width and height, which video encoders need.
     """
     frame = np.asarray(frame, dtype=np.uint8)[..., :3]
+    images = check_entries("frame_with_heatmap_row: images", images, "a non-empty list of 2-D tactile images (one "
+                           "per pad)")
     pads = side_by_side(*[heatmap_rgb(im, vmax, height=cell * np.shape(im)[0], cmap=cmap) for im in images],
                         gap=gap)
     width = max(frame.shape[1], pads.shape[1])
@@ -261,7 +329,19 @@ def plot_reward_terms(ax, terms, names, phases=None, title: str | None = None,
     each bar it cuts (e.g. a large one-off bonus). The legend goes outside the axes, on the right.
     Returns ``ax``.
     """
-    terms = np.asarray(terms, dtype=float)
+    try:
+        array = None if isinstance(terms, (str, Mapping)) else np.asarray(terms, dtype=float)
+    except (TypeError, ValueError):
+        array = None
+    if array is None or array.ndim != 2 or not array.shape[1]:
+        given = f"terms={shown(terms)}" if array is None else f"terms of shape {array.shape}"
+        raise ValueError(f"plot_reward_terms: {given} is invalid: allowed: a (steps, n) array of numbers, n >= 1 "
+                         "terms (one column per name of names)")
+    names = check_entries("plot_reward_terms: names", names, f"{array.shape[1]} term names, one per column of terms")
+    if len(names) != array.shape[1]:
+        raise ValueError(f"plot_reward_terms: names={shown(names)} is invalid: allowed: {array.shape[1]} term names, "
+                         f"one per column of terms (of shape {array.shape})")
+    terms = array
     steps = np.arange(len(terms))
     colors = colors or [plt.cm.tab10(k) for k in range(len(names))]
     up, down = np.zeros(len(terms)), np.zeros(len(terms))

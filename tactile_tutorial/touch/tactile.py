@@ -12,8 +12,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from tactile_tutorial.checks import (check_array, check_choice, check_instance, check_name, check_number, check_rng,
-                                     shown)
+from tactile_tutorial.checks import (check_array, check_choice, check_instance, check_model_data, check_name,
+                                     check_number, check_rng, shown)
 from tactile_tutorial.touch.pads import force_sensor_name, touch_sensor_name
 
 TRANSFORMS = ("raw", "binary", "log")
@@ -34,6 +34,9 @@ class TactileReader:
         for name, value in (("rows", rows), ("cols", cols)):
             check_number(f"TactileReader: {name}", value, low=1, integer=True)
         self.pad, self.rows, self.cols = pad, rows, cols
+        # what read() compares a data's arrays with (cheap: it runs per pad per step); check_model_data says how
+        # a data of another model differs
+        self._model, self._sizes = model, (model.nq, model.nbody, model.nsensordata)
         # a touch readout is one number per taxel; a force readout three (shear x, shear y, axial) per taxel
         self.readout, name = _readout(model, pad)
         adr = []
@@ -67,16 +70,26 @@ class TactileReader:
 
     def read(self, data: mujoco.MjData) -> np.ndarray:
         """The pad's normal forces (N) as a ``(rows, cols)`` array, a copy. A force readout's axial force is
-        clipped at zero (a taxel hanging under its own weight reads no touch)."""
+        clipped at zero (a taxel hanging under its own weight reads no touch). ``data`` is an ``MjData`` of the
+        model the reader was built from (``ValueError`` for another model's, ``TypeError`` for anything else)."""
+        self._check_data("read", data)
         image = data.sensordata[self._adr].reshape(self.rows, self.cols)
         return image.copy() if self.readout == "touch" else np.maximum(image, 0.0)
 
     def read_shear(self, data: mujoco.MjData) -> np.ndarray | None:
         """``(rows, cols, 2)``: the shear force on each taxel along the pad's x and y (N; the taxel's frame, which
         is the pad's on a flat pad), or None for a touch readout (it has no shear)."""
+        self._check_data("read_shear", data)
         if self._shear is None:
             return None
         return -data.sensordata[self._shear].reshape(self.rows, self.cols, 2)
+
+    def _check_data(self, method: str, data) -> None:
+        """Raise unless ``data`` is an ``MjData`` of this reader's model (by its sizes; another model's data
+        would be read at this model's sensor addresses, a silently wrong image)."""
+        if type(data) is not mujoco.MjData or (data.qpos.size, data.xpos.shape[0],
+                                               data.sensordata.size) != self._sizes:
+            check_model_data(f"TactileReader({self.pad!r}).{method}", self._model, data)
 
 
 def _sensor_id(model: mujoco.MjModel, name: str) -> int:
