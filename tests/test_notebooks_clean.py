@@ -1,4 +1,5 @@
 """Notebooks are committed without outputs and follow docs/notebook_style.md."""
+import json
 import re
 from pathlib import Path
 
@@ -33,3 +34,41 @@ def test_follows_the_notebook_shape(path):
     assert "import tactile_tutorial" in code.split("import mujoco")[0], "import tactile_tutorial before mujoco"
     sets_gl = re.search(r"environ\[.MUJOCO_GL.\]\s*=|setdefault\(\s*.MUJOCO_GL|%env\s+MUJOCO_GL|putenv", code)
     assert not sets_gl, "never set MUJOCO_GL in a cell: the package sets it before mujoco is imported"
+
+
+DIARY = re.compile(r"(?i)\bissues? \d+|\bissue's\b|\bwhen this was written\b|\bat the time of writing\b"
+                   r"|\b(?:other|another) (?:jobs?|tests?|runs?) (?:shared|ran|running|were running)\b"
+                   r"|\bsharing the cores\b|\bwould fail rather than go stale\b|\bused to be the shipped\b"
+                   r"|\bthe shipped runs had then\b|\buntil issue\b|\bbefore issue\b")
+"""the lab's diary: issue numbers, when a sentence was written, what else ran on the machine, developer notes.
+A notebook speaks to a learner; the history is in docs/lab_log.md. (A reference to another project's issue,
+"MuJoCo issue 1922", is a citation, not the diary.)"""
+
+
+def diary_lines(text: str) -> list[str]:
+    return [line.strip() for line in text.splitlines()
+            if DIARY.search(line) and not re.search(r"MuJoCo issue \d+", line)]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_a_notebook_keeps_no_lab_diary(path):
+    cells = json.loads(path.read_text())["cells"]
+    found = [f"cell {i}: {line}" for i, cell in enumerate(cells) for line in diary_lines("".join(cell["source"]))]
+    assert not found, found
+
+
+SWEEP_FILES = sorted((Path(__file__).parents[1] / "sweeps").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", SWEEP_FILES, ids=lambda p: p.name)
+def test_a_sweep_file_keeps_no_lab_diary(path):
+    """Notebook 10 prints the sweep files: their comments say what a run is, not when it was decided."""
+    assert not diary_lines(path.read_text())
+
+
+def test_the_diary_check_finds_the_diary():
+    for sentence in ("The runs shipped before issue 12 trained on every step", "In the shipped runs (when this was "
+                     "written) the climb", "The PPO wall times were taken while other jobs shared the two cores",
+                     "The issue's bar for the paper's mesh taxels", "the six runs that used to be the shipped ones"):
+        assert diary_lines(sentence), sentence
+    assert not diary_lines("the weakness every MuJoCo tactile user meets (MuJoCo issue 1922)")

@@ -217,6 +217,8 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: s
     """
     from tactile_tutorial.learn import checkpoints
 
+    sb3 = require("stable_baselines3", purpose="loading a trained policy")     # first: the extra it needs
+    gym_spaces = require("gymnasium").spaces
     if not isinstance(getattr(env, "unwrapped", None), TactileGraspEnv):
         raise TypeError(f"load_policy: env={shown(env)} is invalid: allowed: a TactileGraspEnv (or a wrapper of one) "
                         "to check the checkpoint's observation and physics step against")
@@ -225,8 +227,6 @@ def load_policy(checkpoint: str | Path, env: TactileGraspEnv, expected_digest: s
         raise ValueError(f"load_policy: expected_digest={shown(expected_digest)} is invalid: allowed: None or a "
                          "sha256 digest, 64 hex digits (a model card's 'sha256')")
     check_flag("load_policy: other_physics", other_physics)
-    sb3 = require("stable_baselines3", purpose="loading a trained policy")
-    gym_spaces = require("gymnasium").spaces
     path = resolve_checkpoint(checkpoint)
     if path.suffix == ".zip":
         raise checkpoints.CheckpointError(
