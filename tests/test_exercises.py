@@ -291,6 +291,8 @@ PATCH_WRONG = {
     "the stiffness as the modulus": lambda F, k, p, R: (4 * R * F / (math.pi * k)) ** 0.25,
     "a square root": lambda F, k, p, R: (4 * R * F / (math.pi * k / p**2)) ** 0.5,
     "the sink depth, not the radius": lambda F, k, p, R: math.sqrt(F / (math.pi * k / p**2 * R)),
+    "the right radius, as text": lambda F, k, p, R: str(sensor_designs.patch_radius_reference(F, k, p, R)),
+    "the right radius, in a list": lambda F, k, p, R: [sensor_designs.patch_radius_reference(F, k, p, R)],
 }
 def _nearest_level(levels, success, target):
     below = [x for x, y in zip(levels, success) if y <= target]
@@ -320,6 +322,10 @@ CROSSING_WRONG = {
     "strictly below the target": _strictly_below,
     "the last level when it never falls": lambda levels, success, target: where_touch_pays.crossing_reference(
         levels, success, target) or levels[-1],
+    "rounded to 2 decimals": lambda levels, success, target: None if (
+        r := where_touch_pays.crossing_reference(levels, success, target)) is None else round(r, 2),
+    "the crossing as text": lambda levels, success, target: str(where_touch_pays.crossing_reference(
+        levels, success, target)),
 }
 CHECKERS = {
     "setup": (setup.check_total_touch_force, setup.total_touch_force_solution, SETUP_WRONG),
@@ -395,7 +401,16 @@ HINTS = [
     ("where_touch_pays", "the last crossing, not the first", "the *first* time"),
     ("where_touch_pays", "the last level when it never falls", "return None"),
     ("where_touch_pays", "strictly below the target", "at or below"),
+    ("where_touch_pays", "rounded to 2 decimals", "not rounded"),
+    ("where_touch_pays", "the crossing as text", "expected one number"),
+    ("sensor_designs", "the right radius, as text", "expected one number"),
 ]
+
+
+def test_a_checkers_message_shows_numbers_without_float_noise(capsys):
+    assert where_touch_pays.check_crossing(lambda levels, success, target: 0.1 + 0.2) is False
+    out = capsys.readouterr().out
+    assert "returned 0.3," in out and "0.30000000000000004" not in out
 
 
 @pytest.mark.parametrize("name, mistake, hint", HINTS)

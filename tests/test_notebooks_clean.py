@@ -72,3 +72,14 @@ def test_the_diary_check_finds_the_diary():
                      "The issue's bar for the paper's mesh taxels", "the six runs that used to be the shipped ones"):
         assert diary_lines(sentence), sentence
     assert not diary_lines("the weakness every MuJoCo tactile user meets (MuJoCo issue 1922)")
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_tt_name_a_notebook_mentions_exists(path):
+    """Prose and code alike: ``tt.X`` names a name the package exports (a module that moved to a part, such as
+    ``tt.rendering``, is not one: the notebook imports it from its part)."""
+    import tactile_tutorial
+
+    text = "\n".join("".join(cell["source"]) for cell in json.loads(path.read_text())["cells"])
+    missing = sorted({name for name in re.findall(r"\btt\.([A-Za-z_]\w*)", text) if not hasattr(tactile_tutorial, name)})
+    assert not missing, missing

@@ -1,6 +1,6 @@
 """Shared comparison and reporting for the exercise checkers: ``report`` prints and returns a verdict,
-``compare`` runs the reader's function against a reference, ``run_cases`` runs named cases, and
-``scalar_judgement`` judges one number."""
+``compare`` runs the reader's function against a reference, ``run_cases`` runs named cases,
+``scalar_judgement`` judges one number, ``is_number`` and ``shown_number`` read and show one."""
 from __future__ import annotations
 
 import numpy as np
@@ -58,6 +58,21 @@ def run_cases(label: str, cases: dict, call, judge) -> bool:
         if problem:
             failures.append(f"{name}: {problem}")
     return report(label, failures)
+
+
+def is_number(value) -> bool:
+    """``value`` is one finite real number (not text, not None, not a bool, not an array of several)."""
+    if value is None or isinstance(value, (str, bytes, bool, np.bool_)):
+        return False
+    try:
+        return np.ndim(value) == 0 and bool(np.isfinite(float(value)))
+    except (TypeError, ValueError):
+        return False
+
+
+def shown_number(value) -> str:
+    """A number as a message shows it, without float noise (``1.4``, not ``1.4000000000000004``)."""
+    return f"{float(value):.6g}" if is_number(value) else repr(value)
 
 
 def scalar_judgement(name: str, got, want: float, name_hints=(), not_a_number_hint: str = ""):

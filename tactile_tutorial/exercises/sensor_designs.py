@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_tutorial.exercises.checking import run_cases
+from tactile_tutorial.exercises.checking import is_number, run_cases
 from tactile_tutorial.touch.fidelity import winkler_patch_radius
 
 
@@ -27,9 +27,9 @@ def check_patch_radius(fn) -> bool:
     """Compare ``fn(load, stiffness, pitch, radius)`` (m) with the reference on five rigs."""
     def judge(name, args, got):
         want = patch_radius_reference(*args)
-        got = float(np.asarray(got, dtype=float))
-        if not np.isfinite(got):
-            return f"returned {got!r}, expected a radius in m"
+        if not is_number(got):          # text, None, several numbers: not a radius, even if it parses as one
+            return f"returned {got!r}, expected one number, a radius in m"
+        got = float(got)
         if np.isclose(got, want, rtol=1e-6):
             return None
         load, stiffness, pitch, radius = args
