@@ -39,6 +39,7 @@ def test_follows_the_notebook_shape(path):
 DIARY = re.compile(r"(?i)\bissues? \d+|\bissue's\b|\bwhen this was written\b|\bat the time of writing\b"
                    r"|\b(?:other|another) (?:jobs?|tests?|runs?) (?:shared|ran|running|were running)\b"
                    r"|\bsharing the cores\b|\bwould fail rather than go stale\b|\bused to be the shipped\b"
+                   r"|\brather than go stale\b"
                    r"|\bthe shipped runs had then\b|\buntil issue\b|\bbefore issue\b")
 """the lab's diary: issue numbers, when a sentence was written, what else ran on the machine, developer notes.
 A notebook speaks to a learner; the history is in docs/lab_log.md. (A reference to another project's issue,
@@ -46,8 +47,9 @@ A notebook speaks to a learner; the history is in docs/lab_log.md. (A reference 
 
 
 def diary_lines(text: str) -> list[str]:
-    return [line.strip() for line in text.splitlines()
-            if DIARY.search(line) and not re.search(r"MuJoCo issue \d+", line)]
+    """The diary's phrases in ``text`` (a phrase broken over two lines counts too), with their context."""
+    flat = re.sub(r"MuJoCo issue \d+", "", " ".join(text.split()))
+    return [flat[max(0, m.start() - 40):m.end() + 40] for m in DIARY.finditer(flat)]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
@@ -69,7 +71,8 @@ def test_a_sweep_file_keeps_no_lab_diary(path):
 def test_the_diary_check_finds_the_diary():
     for sentence in ("The runs shipped before issue 12 trained on every step", "In the shipped runs (when this was "
                      "written) the climb", "The PPO wall times were taken while other jobs shared the two cores",
-                     "The issue's bar for the paper's mesh taxels", "the six runs that used to be the shipped ones"):
+                     "The issue's bar for the paper's mesh taxels", "the six runs that used to be the shipped ones",
+                     "this cell would fail\nrather than go stale"):
         assert diary_lines(sentence), sentence
     assert not diary_lines("the weakness every MuJoCo tactile user meets (MuJoCo issue 1922)")
 
