@@ -57,7 +57,9 @@ def test_sweep_group_labels_name_what_varies():
     assert sweep_plots.group_label("noise_scale=2.0") == "trained at 2.0x"
     assert sweep_plots.group_label("tactile_stride=2") == "stride 2"
     assert sweep_plots.group_label("tactile_stride=1, tactile_noise={dead_fraction:0.1,force_sigma:0.25}") == \
-        "stride 1, trained with noisy sensors {dead_fraction:0.1,force_sigma:0.25}"
+        "stride 1, trained with noisy sensors (force 25 %, dead 10 %)"
+    assert sweep_plots.group_label("tactile_noise={delay:1}, normalize_observation=True") == \
+        "trained with noisy sensors (delay 1), normalised observation"
     assert sweep_plots.group_label("n_epochs=4") == "n_epochs=4" and sweep_plots.group_label("all") == "all runs"
 
 

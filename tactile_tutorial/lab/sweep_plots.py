@@ -6,18 +6,35 @@ from __future__ import annotations
 from tactile_tutorial.show.plots import ARM_COLORS, check_entries
 
 _GROUP_WORDS = {"noise_scale": "trained at {}x", "tactile_stride": "stride {}",
-                "tactile_noise": "trained with noisy sensors {}"}
+                "tactile_noise": "trained with noisy sensors ({})"}
+_NOISE_WORDS = {"force_sigma": "force {:.0%}", "dead_fraction": "dead {:.0%}", "gain_sigma": "gain {:.0%}",
+                "delay": "delay {:g}"}
+"""a ``TactileNoise`` field and value as a legend says it (sigmas and fractions in percent)."""
+
+
+def _noise_words(value: str) -> str:
+    """``"{dead_fraction:0.1,force_sigma:0.25}"`` (a group's tactile_noise) as "force 25 %, dead 10 %"."""
+    fields = dict(item.split(":", 1) for item in value.strip("{}").split(",") if ":" in item)
+    order = [k for k in _NOISE_WORDS if k in fields] + [k for k in fields if k not in _NOISE_WORDS]
+    return ", ".join(_NOISE_WORDS[k].format(float(fields[k])).replace("%", " %") if k in _NOISE_WORDS
+                     else f"{k} {fields[k]}" for k in order)
 
 
 def group_label(group: str) -> str:
     """A sweep group (``sweeps.group_of``: ``"key=value, key=value"``) for a legend: ``"noise_scale=2.0"`` is
-    "trained at 2.0x", ``"tactile_stride=2"`` "stride 2", a ``tactile_noise`` "trained with noisy sensors {...}";
-    other keys as they are."""
+    "trained at 2.0x", ``"tactile_stride=2"`` "stride 2", a ``tactile_noise`` "trained with noisy sensors
+    (force 25 %, dead 10 %, gain 25 %)", ``normalize_observation=True`` "normalised observation"; other keys as
+    they are."""
     if group == "all":
         return "all runs"
     parts = []
     for part in group.split(", "):
         key, _, value = part.partition("=")
+        if key == "tactile_noise" and value.startswith("{"):
+            value = _noise_words(value)
+        elif key == "normalize_observation":
+            parts.append("normalised observation" if value == "True" else "raw observation")
+            continue
         parts.append(_GROUP_WORDS[key].format(value) if key in _GROUP_WORDS and value else part)
     return ", ".join(parts)
 
