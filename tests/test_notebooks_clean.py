@@ -86,3 +86,16 @@ def test_every_tt_name_a_notebook_mentions_exists(path):
     text = "\n".join("".join(cell["source"]) for cell in json.loads(path.read_text())["cells"])
     missing = sorted({name for name in re.findall(r"\btt\.([A-Za-z_]\w*)", text) if not hasattr(tactile_tutorial, name)})
     assert not missing, missing
+
+
+README = (Path(__file__).parents[1] / "README.md").read_text()
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_a_notebooks_run_time_is_the_readmes(path):
+    """One measurement (`benchmarks/notebook_times.py`), stated the same in the notebook and in the README."""
+    header = "".join(json.loads(path.read_text())["cells"][0]["source"])
+    said = re.search(r"\*\*Run time\*\*: about (\d+ (?:s|min)) in fast mode and (\d+ (?:s|min)) in full mode", header)
+    row = re.search(rf"\n\| {path.name[:2]} \| .*\| ([^|]*) \|\n", README)
+    assert said and row, "the notebook's run-time line or its README row is missing"
+    assert f"{said.group(1)} / {said.group(2)}" == row.group(1).strip()
