@@ -174,3 +174,11 @@ def test_a_run_whose_weights_blow_up_writes_no_checkpoint(tmp_path, monkeypatch)
     assert not (out / runs.CHECKPOINTS).exists() or not any((out / runs.CHECKPOINTS).iterdir())
     with pytest.raises(ValueError, match="TrainConfig.learning_rate=1e[+]38 is invalid"):
         TrainConfig(learning_rate=1e38)
+
+
+def test_a_refused_command_leaves_no_empty_folder_behind(tmp_path):
+    with pytest.raises(SystemExit, match="n_envs=0 is invalid"):
+        main(train_args(256, tmp_path / "new") + ["--n-envs", "0"])
+    with pytest.raises(SystemExit, match="no finished runs"):
+        main(["sweep", str(ROOT / "sweeps" / "tiny.toml"), "--evaluate", "--out", str(tmp_path / "sweep")])
+    assert list(tmp_path.iterdir()) == []

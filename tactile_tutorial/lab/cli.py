@@ -332,7 +332,7 @@ def _check_env(config: TrainConfig) -> None:
 
 def cmd_train(args) -> None:
     config = config_from_args(args)
-    out = runs.make_folder(args.out, "--out")
+    out = runs.make_folder(args.out, "--out", create=False)    # train makes it, once nothing refused the command
     state = runs.read_state(out) if (out / runs.STATE).exists() and not args.overwrite else None
     complete = bool(state and state.get("checkpoint") and state.get("steps", 0) >= config.total_steps)
     if complete:
@@ -507,7 +507,7 @@ def cmd_sweep(args) -> None:
 
     sweep = sweeps.load(args.file)
     out = runs.make_folder(args.out if args.out is not None else Path("assets") / "sweeps" / Path(args.file).stem,
-                           "--out")
+                           "--out", create=False)               # sweep makes it; --evaluate never does
     if args.evaluate:
         results = sweeps.score(sweep, out, jobs=args.jobs)
         if len(results["noise_scales"]) > 1 and results["advantage"]:

@@ -362,6 +362,8 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
     sweep's order (``"trained"``: whether this call trained the run). A run kept without its checkpoints (as the
     shipped sweeps are) is refused, as ``train`` refuses it, unless ``overwrite``: then it is trained again from
     the start. ``root`` is locked while the sweep writes it (``runs.locked``)."""
+    check_choice("run: backend", backend, list(BACKENDS))      # before the folder is made
+    check_number("run: jobs", jobs, low=1, integer=True)
     root = runs.make_folder(root, "root")
     with runs.locked(root, "sweep folder"):
         return _run(sweep, root, backend, jobs, address, return_folders, log, overwrite)
@@ -370,8 +372,6 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
 def _run(sweep, root, backend, jobs, address, return_folders, log, overwrite) -> list[dict]:
     from tactile_tutorial.lab.parallel import as_finished
 
-    check_choice("run: backend", backend, list(BACKENDS))
-    check_number("run: jobs", jobs, low=1, integer=True)
     named = str(root)                    # the model cards' commands name the folder as it was given
     root = Path(root).resolve()          # workers (Ray's on other machines too) must not depend on a cwd
     specs = list(sweep.runs)
@@ -590,7 +590,9 @@ def score(sweep: Sweep, root: str | Path, jobs: int = 2, log=print) -> dict:
     The three steps: ``_score_jobs`` plans what to play, ``_play`` plays what ``evaluations.json`` lacks, and
     ``_tabulate`` turns the outcomes into the tables. ``root`` is locked while it is written (``runs.locked``)."""
     plan = _evaluation_plan(sweep)
-    root = runs.make_folder(root, "root")
+    root = runs.make_folder(root, "root", create=False)
+    if not root.is_dir():
+        raise FileNotFoundError(f"no finished runs of sweep {sweep.name!r} in {root}: run `sweep` first")
     with runs.locked(root, "sweep folder"):
         return _score(sweep, plan, root, jobs, log)
 

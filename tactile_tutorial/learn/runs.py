@@ -106,9 +106,11 @@ def foreign_files(run_dir: str | Path) -> list[str]:
     return sorted(foreign)
 
 
-def make_folder(path, parameter: str) -> Path:
-    """``path`` as a folder to write (made with its parents if new): a named error, naming ``parameter``, for an
-    empty path, a path through a file (``/dev/null``, ``FILE/sub``), one that cannot be made or is not writable."""
+def make_folder(path, parameter: str, create: bool = True) -> Path:
+    """``path`` as a folder to write (made with its parents if new, unless ``create`` is False: then only
+    checked, so a command refused later leaves no empty folder behind): a named error, naming ``parameter``, for
+    an empty path, a path through a file (``/dev/null``, ``FILE/sub``), one that cannot be made or is not
+    writable."""
     if not isinstance(path, (str, Path)) or not str(path).strip():
         raise ValueError(f"{_named(parameter, path)} is invalid: allowed: the path of a folder")
     folder = Path(path)
@@ -116,6 +118,8 @@ def make_folder(path, parameter: str) -> Path:
         if parent.exists() and not parent.is_dir():
             raise ValueError(f"{_named(parameter, path)} is invalid: {parent} exists and is not a folder; allowed: "
                              "the path of a folder")
+    if not create and not folder.exists():
+        return folder
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
