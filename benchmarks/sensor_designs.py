@@ -16,8 +16,8 @@ to the task.
 3. Worth: per design, in the grasp env, the scripted floor (trust the estimate) and ceiling (the oracle) and the
    touch decoder baseline (``information.decoder_baseline``), on ``--worth-trials`` seeds per object from
    ``seeds.EXPERIMENTS`` + 800,000 (``sensor_comparison.WORTH_SEED``: never the evaluation, validation or test seeds).
-4. PPO (``--sections ppo``, not in the default: 4-10 min per design, two at a time): the touch arm, seed 0, at
-   the shipped budget on each design, scored on seeds 0..99 per object (the paper-style seeds); the run folders
+4. PPO (``--sections ppo``, not in the default: about 5 min per design, two at a time): the touch arm, seed 0, on
+   the shipped recipe on each design, scored on seeds 0..99 per object (the paper-style seeds); the run folders
    (model cards, logs, checkpoints) go to ``--runs``. The shipped design's run is the shipped touch seed 0.
 
 Writes every number to ``--out`` (JSON, atomically: notebook 09 reads it) and prints Markdown tables.
@@ -34,16 +34,15 @@ from pathlib import Path
 
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
-from tactile_tutorial.learn import runs
+from tactile_tutorial.learn import records, runs
+from tactile_tutorial.learn.training import TrainConfig
 from tactile_tutorial.grasp.objects import OBJECT_NAMES
 from tactile_tutorial.learn.runs import atomic_write_text
 from tactile_tutorial.learn.sensor_comparison import WORTH_SEED, cost_rows, fidelity_row, worth_row
 from tactile_tutorial.touch.sensors import DESIGN_VARIANTS
 
 SHIPPED_DESIGN = {"design": "taxel_pad"}
-SHIPPED_RUN = Path("assets/sweeps/noise/touch_seed0_noise_scale1.0")
-"""the shipped design's row: touch seed 0 at the 2 ms step every design run here trained at (the run shipped in
-assets/checkpoints until issue 12 retrained those at 4 ms; its card, state and logs are kept there)."""
+SHIPPED_RUN = Path("assets/checkpoints/touch_seed0")
 """the shipped design's PPO run: the shipped touch arm, seed 0 (the same config as a design run would have but
 for the spelled-out default sensor)."""
 
@@ -59,7 +58,6 @@ def ppo_runs(variants: dict, root: Path, steps: int, jobs: int) -> dict:
     object (``results.evaluate_run``: the model card). The shipped design's row is the shipped touch seed 0."""
     from tactile_tutorial.learn import checkpoints
     from tactile_tutorial.lab.results import evaluate_run
-    from tactile_tutorial.learn.records import LEGACY_FIELDS
 
     if not (SHIPPED_RUN / runs.MODEL_CARD).exists():
         raise FileNotFoundError(f"{SHIPPED_RUN} has no model card: the shipped design's row is that run")
@@ -68,16 +66,20 @@ def ppo_runs(variants: dict, root: Path, steps: int, jobs: int) -> dict:
     def folder(label: str) -> Path:
         return SHIPPED_RUN if variants[label] == SHIPPED_DESIGN else root / slug(label)
 
-    def finished(run: Path) -> bool:
-        return (run / runs.STATE).exists() and runs.read_state(run)["steps"] >= steps
+    def finished(run: Path) -> bool:        # trained to the budget on the shipped recipe (a design's own sensor)
+        if not (run / runs.STATE).exists():
+            return False
+        state = runs.read_state(run)
+        config = {**state.get("config", {}), "env_kwargs": {}}
+        return state["steps"] >= steps and records.same_run_config(config, TrainConfig(touch=True, seed=0,
+                                                                                         total_steps=steps).to_json())
 
     pending = [label for label, s in variants.items() if s["design"] != "no_sensor" and not finished(folder(label))]
     running = []
     for label in pending:
         cmd = [sys.executable, "-m", "tactile_tutorial", "train", "--touch", "on", "--seed", "0", "--steps",
                str(steps), "--out", str(root / slug(label)), "--no-progress",
-               "--env-kwargs", json.dumps({"hand": {"sensor": variants[label], "timestep": 0.002}}),   # as SHIPPED_RUN
-               "--train-kwargs", json.dumps(LEGACY_FIELDS)]       # SHIPPED_RUN trained before the fold and the mask
+               "--env-kwargs", json.dumps({"hand": {"sensor": variants[label]}})]     # the shipped recipe otherwise
         while len([p for p, _ in running if p.poll() is None]) >= jobs:
             time.sleep(2)
         print("started:", " ".join(cmd[1:]), flush=True)
@@ -106,7 +108,8 @@ def main(argv=None) -> None:
     parser.add_argument("--sections", nargs="+", default=["fidelity", "cost", "worth"],
                         choices=["fidelity", "cost", "worth", "ppo"])
     parser.add_argument("--runs", default="assets/sensor_designs", help="the PPO runs' folder (--sections ppo)")
-    parser.add_argument("--steps", type=int, default=250_000, help="PPO steps per design (the shipped budget)")
+    parser.add_argument("--steps", type=int, default=TrainConfig().total_steps,
+                        help="PPO steps per design (default: the shipped budget)")
     parser.add_argument("--episodes", type=int, default=10, help="oracle episodes per design for the cost")
     parser.add_argument("--worth-trials", type=int, default=100, help="seeds per object for the worth section")
     parser.add_argument("--out", default="assets/sensor_designs/results.json")
@@ -124,6 +127,9 @@ def main(argv=None) -> None:
     if "worth" in args.sections:
         results["worth"] = {name: worth_row(s, args.worth_trials) for name, s in DESIGN_VARIANTS.items()}
         results["worth_trials"], results["worth_seeds"] = args.worth_trials, f"{WORTH_SEED}.."
+        from tactile_tutorial.grasp.hand import HandConfig
+
+        results["worth_timestep"] = HandConfig().timestep       # the physics step the baselines played at
     if "ppo" in args.sections:
         results["ppo"] = ppo_runs(DESIGN_VARIANTS, Path(args.runs), args.steps, jobs=2)
     results["seconds"] = round(time.time() - started, 1)

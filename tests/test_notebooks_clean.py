@@ -99,3 +99,85 @@ def test_a_notebooks_run_time_is_the_readmes(path):
     row = re.search(rf"\n\| {path.name[:2]} \| .*\| ([^|]*) \|\n", README)
     assert said and row, "the notebook's run-time line or its README row is missing"
     assert f"{said.group(1)} / {said.group(2)}" == row.group(1).strip()
+
+
+# ------------------------------------------------------------------------- the parts and the core path
+import ast
+import importlib.util
+import sys
+
+_spec = importlib.util.spec_from_file_location("word_counts", Path(__file__).parents[1] / "benchmarks" / "word_counts.py")
+word_counts = importlib.util.module_from_spec(_spec)
+sys.modules["word_counts"] = word_counts
+_spec.loader.exec_module(word_counts)
+
+PARTS = {"00": "**Start here**", "01": "**Part I · The taxel in MuJoCo**", "02": "**Part I · The taxel in MuJoCo**",
+         "03": "**Part I · The taxel in MuJoCo**", "04": "**Part I · The taxel in MuJoCo**",
+         "05": "**Part II · The grasping task**", "06": "**Part II · The grasping task**",
+         "07": "**Part III · Learning to grasp: the paper's experiment**",
+         "08": "**Part III · Learning to grasp: the paper's experiment**",
+         "09": "**Part IV · Beyond the paper**", "10": "**Part IV · Beyond the paper**"}
+"""the part each notebook belongs to, as its first cell names it (docs/notebook_style.md, "The parts")."""
+CORE_PATH_WORDS = 16_000
+"""at most this many static words on the core path (00-08 outside optional sections; 30,528 before the parts were
+marked, 15,373 after): a bound that keeps the path a student reads from growing back unnoticed."""
+
+
+def test_every_notebook_has_a_part():
+    assert sorted(PARTS) == sorted(p.name[:2] for p in NOTEBOOKS)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_the_first_cell_names_the_part_and_the_optional_sections(path):
+    cells = json.loads(path.read_text())["cells"]
+    header = "".join(cells[0]["source"])
+    part_line = next((line for line in header.split("\n\n") if PARTS[path.name[:2]] in line), None)
+    assert part_line, f"{path.name}: the first cell does not name its part {PARTS[path.name[:2]]}"
+    for title in word_counts.optional_headings(path):
+        number = re.match(r"(\d+(?:\.\d+)?b?)\.?\s", title)
+        if number:                                   # a numbered optional section is listed in the part line
+            assert f"§{number.group(1)}" in part_line, f"{path.name}: optional §{number.group(1)} not in {part_line!r}"
+
+
+def _names(source: str) -> tuple[set, set]:
+    """(defined, used) top-level names of a code cell (magics and shell lines dropped)."""
+    source = "\n".join(line for line in source.splitlines() if not line.lstrip().startswith(("%", "!")))
+    tree = ast.parse(source)
+    defined, used = set(), set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name):
+            (defined if isinstance(node.ctx, (ast.Store, ast.Del)) else used).add(node.id)
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            defined.add(node.name)
+            defined.update(a.arg for a in ast.walk(node.args) if isinstance(a, ast.arg))
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            defined.update((a.asname or a.name).split(".")[0] for a in node.names)
+        elif isinstance(node, ast.arg):
+            defined.add(node.arg)
+    return defined, used
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_the_core_path_runs_without_the_optional_sections(path):
+    """A reader who skips every optional section can run the rest: no core cell uses a name that only an optional
+    cell defines."""
+    cells = json.loads(path.read_text())["cells"]
+    flags = word_counts.cell_flags(cells)
+    code = [("".join(c["source"]), optional) for c, optional in zip(cells, flags) if c["cell_type"] == "code"]
+    core_defined = set().union(*(_names(s)[0] for s, optional in code if not optional))
+    only_optional = set().union(*(_names(s)[0] for s, optional in code if optional)) - core_defined
+    needs = {name for s, optional in code if not optional for name in _names(s)[1] & only_optional}
+    assert not needs, f"{path.name}: core cells use {sorted(needs)}, defined only in optional sections"
+
+
+def test_the_core_path_stays_short():
+    words = word_counts.core_path_words()
+    assert words <= CORE_PATH_WORDS, f"the core path holds {words:,} words; the bound is {CORE_PATH_WORDS:,}"
+
+
+def test_the_readme_states_the_core_path_words():
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    stated = re.search(r"about ([\d,]+) words of prose", readme)
+    assert stated, "the README's notebooks section states the core path's words"
+    stated, words = int(stated.group(1).replace(",", "")), word_counts.core_path_words()
+    assert abs(stated - words) <= 150, f"the README says about {stated:,}; benchmarks/word_counts.py counts {words:,}"

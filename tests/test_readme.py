@@ -65,9 +65,13 @@ def test_the_sweep_advantage_in_the_readme_is_the_shipped_results_md():
     shipped = (Path(__file__).parents[1] / "assets" / "sweeps" / "noise" / "results.md").read_text()
     quoted = README.split("<!-- sweep-advantage -->", 1)[1].split("<!-- /sweep-advantage -->", 1)[0].strip()
     assert quoted.startswith("Touch minus no touch") and quoted in shipped
-    for number in ("8.2 to 15.9 min", "3.0 h of runs", "42 min of wall time"):
-        assert number in shipped, number                       # the times the README states come from it
-        assert number.split(" of")[0].split(" min")[0] in README
+    runs = re.search(r"(\d+) runs of this sweep, their model cards' wall times\): ([\d.]+) to ([\d.]+) min per run, "
+                     r"([\d.]+) h of runs", shipped)
+    evaluation = re.search(r"Evaluation: (\d+) min of wall time", shipped)
+    assert runs and evaluation, "results.md states the sweep's times"
+    n, fastest, slowest, hours = runs.groups()             # the times the README states come from it
+    assert (f"the noise sweep's {n} new runs" in README and f"took {fastest} to {slowest} minutes each ({hours} hours"
+            in " ".join(README.split()) and f"its evaluation {evaluation.group(1)} minutes" in " ".join(README.split()))
 
 
 def test_the_shipped_sweep_is_small_in_git():
@@ -123,3 +127,17 @@ def test_the_decoded_recenter_tables_in_the_readme_are_the_shipped_ones():
             mean = np.mean([np.mean(c[split]["outcomes"][name]) for c in cards])
             cell = row.split(" | ")[1 + i]
             assert cell.startswith(f"{100 * mean:.1f} ("), (split, name, cell)
+
+
+def test_the_large_noise_numbers_in_the_readme_are_the_diagnosis():
+    """The README's 3x numbers come from benchmarks/large_noise_diagnosis.py's file, which notebook 10 reads."""
+    import json
+
+    import numpy as np
+
+    diag = json.loads((Path(__file__).parents[1] / "assets" / "sweeps" / "noise" / "diagnosis.json").read_text())
+    row = diag["levels"]["3.0"]
+    pooled = {v: np.mean([np.mean(np.concatenate([r[v][o] for o in diag["objects"]])) for r in row["runs"].values()])
+              for v in ("own", "oracle_recenter")}
+    assert (f"lifts the touch policies from {100 * pooled['own']:.1f} % to {100 * pooled['oracle_recenter']:.1f} %"
+            in " ".join(README.split()))

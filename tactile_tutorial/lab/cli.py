@@ -628,7 +628,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--evaluate", action="store_true", help="train nothing: score every finished run and write the "
                    "tables")
     p.add_argument("--overwrite", action="store_true", help="train again, from the start, runs kept without their "
-                   "checkpoints (a shipped sweep); without it they are refused, as train refuses them")
+                   "checkpoints (the sweep folders in assets/sweeps); without it they are refused, as train refuses them")
     p.set_defaults(func=cmd_sweep)
     parser.commands = sub.choices  # {command: its parser}, for command_parsers
     return parser

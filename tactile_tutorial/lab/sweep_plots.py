@@ -52,10 +52,14 @@ def check_results(where: str, results, *keys) -> dict:
 
 def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band: bool = True):
     """Success against the evaluation noise level from a sweep's ``results.json`` (``sweeps.score``): one curve
-    per arm and training group, with its Wilson band; groups as line styles, arms as colours. Returns ``ax``."""
+    per arm and training group, with its Wilson band; groups as line styles and markers, arms as colours, each curve
+    shifted a little along x so that equal curves stay visible. Returns ``ax``."""
     check_results("sweep_curves", results, "noise_scales", "curves")
-    styles = ["-", "--", ":", "-."]
+    styles, markers = ["-", "--", ":", "-."], ["o", "s", "^", "D"]
     levels = [float(level) for level in results["noise_scales"]]
+    curves = [(arm, group) for arm, by_group in results["curves"].items()
+              for group in by_group if (groups is None or group in groups) and by_group[group].get(condition)]
+    dodge = 0.012 * (max(levels) - min(levels) or 1)     # curves side by side, so equal ones do not hide each other
     for arm, by_group in results["curves"].items():
         names = [g for g in by_group if groups is None or g in groups]
         for k, group in enumerate(names):
@@ -64,9 +68,10 @@ def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band:
                 continue
             x = [level for level in levels if str(level) in row]
             cells = [row[str(level)] for level in x]
+            shift = (curves.index((arm, group)) - (len(curves) - 1) / 2) * dodge
             label = f"{'with' if arm == 'touch' else 'without'} touch" + ("" if group == "all" else f", {group_label(group)}")
-            ax.plot(x, [c["success"] for c in cells], styles[k % len(styles)], marker="o", ms=3.5,
-                    color=ARM_COLORS.get(arm), label=label)
+            ax.plot([v + shift for v in x], [c["success"] for c in cells], styles[k % len(styles)],
+                    marker=markers[k % len(markers)], ms=3.5, color=ARM_COLORS.get(arm), label=label)
             if band:
                 ax.fill_between(x, [c["low"] for c in cells], [c["high"] for c in cells], color=ARM_COLORS.get(arm),
                                 alpha=0.12)

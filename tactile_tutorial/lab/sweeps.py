@@ -261,7 +261,7 @@ def finished_at(spec: RunSpec, run: str | Path) -> bool:
 
 def trained_without_checkpoint(spec: RunSpec, run: str | Path) -> bool:
     """Whether ``run`` holds this run trained to its budget (state and model card, same config) with its
-    checkpoints left out, as the shipped sweeps are: ``evaluate`` can still tabulate it from the outcomes kept in
+    checkpoints left out, as the sweep folders in assets/sweeps are: ``evaluate`` can still tabulate it from the outcomes kept in
     ``evaluations.json`` (keyed by the card's sha256), but nothing can score it anew."""
     run = Path(run)
     if not (run / runs.STATE).exists() or not (run / runs.MODEL_CARD).exists() or (run / "checkpoints").exists():
@@ -360,7 +360,7 @@ def run(sweep: Sweep, root: str | Path, backend: str = "local", jobs: int = 2, a
     """Train every run of ``sweep`` not yet finished in ``root`` (finished ones are skipped here, before anything
     is sent anywhere); one progress line per run, "(finished before)" for those. Returns the summaries in the
     sweep's order (``"trained"``: whether this call trained the run). A run kept without its checkpoints (as the
-    shipped sweeps are) is refused, as ``train`` refuses it, unless ``overwrite``: then it is trained again from
+    sweep folders in assets/sweeps are) is refused, as ``train`` refuses it, unless ``overwrite``: then it is trained again from
     the start. ``root`` is locked while the sweep writes it (``runs.locked``)."""
     check_choice("run: backend", backend, list(BACKENDS))      # before the folder is made
     check_number("run: jobs", jobs, low=1, integer=True)
