@@ -35,7 +35,7 @@ import numpy as np
 
 import tactile_tutorial  # noqa: F401  (MUJOCO_GL before mujoco)
 from tactile_tutorial import seeds
-from tactile_tutorial.grasp.baselines import oracle_policy
+from tactile_tutorial.grasp.baselines import with_oracle_recenter
 from tactile_tutorial.grasp.objects import PAPER_OBJECTS
 from tactile_tutorial.grasp.rollout import idle_policy, rollout
 from tactile_tutorial.lab import sweeps
@@ -50,16 +50,6 @@ ROOT = Path(__file__).resolve().parents[1]
 SWEEP_FILE = ROOT / "sweeps" / "noise.toml"
 N_FIT = 600
 """episodes the decoder is fitted on (as the sweep's decoder baseline)."""
-
-
-def oracle_recenter(policy):
-    """``policy`` everywhere but in the recenter phase, where the oracle's hand actions (0-3) replace its own."""
-    def act(obs, env):
-        action = np.array(policy(obs, env), dtype=np.float32)
-        if env.phase == "recenter":
-            action[:4] = oracle_policy(obs, env)[:4]
-        return action
-    return act
 
 
 def trained_level(spec) -> float:
@@ -90,7 +80,7 @@ def play_level(level: float, specs: list, where: dict, trials: int, objects: lis
         run = where[spec.name]
         card = runs.read_model_card(run)
         model = load_policy(run / card["checkpoint"], env, expected_digest=card["sha256"])
-        policies = {"own": model, "oracle_recenter": oracle_recenter(model),
+        policies = {"own": model, "oracle_recenter": with_oracle_recenter(model),
                     "decoded_recenter": RecenterController(decoder, base=model)}
         out["runs"][spec.name] = {"sha256": card["sha256"],
                                   **evaluate_many(policies, env, objects, n_trials=trials, seed=seeds.SWEEP)}

@@ -41,6 +41,7 @@ from tactile_tutorial.grasp import noise, observation, reward
 from tactile_tutorial.learn import runs
 from tactile_tutorial import seeds
 from tactile_tutorial.learn.evaluation import evaluate, evaluate_errors, load_policy, pose_error_grid, success_rates
+from tactile_tutorial.grasp.baselines import with_oracle_recenter
 from tactile_tutorial.grasp.env import TactileGraspEnv
 from tactile_tutorial.learn.records import run_env
 from tactile_tutorial.learn.information import NearestNeighbours, decision_point_dataset, informative_columns
@@ -350,22 +351,10 @@ def cmd_actions(args):
         print(f"{run}: mean x action over the recenter phase at forced errors on the sphere\n  " + ", ".join(row))
 
 
-def _oracle_recenter(policy):
-    """``policy`` everywhere but in the recenter phase, where the oracle's hand actions (0-3) replace its own."""
-    from tactile_tutorial.grasp.baselines import oracle_policy
-
-    def act(obs, task):
-        action = np.array(policy(obs, task), dtype=np.float32)
-        if task.phase == "recenter":
-            action[:4] = oracle_policy(obs, task)[:4]
-        return action
-    return act
-
-
 def cmd_hybrid(args):
     run = Path(args.runs[0])
     env, policy = _policy(run)
-    hybrid = _oracle_recenter(policy)
+    hybrid = with_oracle_recenter(policy)
     levels = (0.022, 0.026, 0.028, 0.030, 0.033)
     print(f"{run}: success on forced sphere errors (4 per size and sign), and the return at each size")
     print("| | " + " | ".join(f"{x * 1e3:.0f} mm" for x in levels) + " |\n|---|" + "---|" * len(levels))
@@ -397,7 +386,7 @@ def cmd_noise(args):
             if task.phase == "recenter" and recenter == "mean":
                 action[:4] = mean[:4]
             return np.clip(action, -1.0, 1.0)
-        return _oracle_recenter(act) if recenter == "oracle" else act
+        return with_oracle_recenter(act) if recenter == "oracle" else act
 
     levels = (0.0, 0.018, 0.026, 0.030)
     print(f"{run}: success with training's action noise (std {std:.2f}, its final train/std), forced sphere errors, "

@@ -234,3 +234,16 @@ def test_forced_pose_errors_take_effect_and_the_oracle_grasps_through_them():
     assert trusting[0].all() and not trusting[1].any()
     assert oracle.all()
     assert probe[1].max() < probe[0].min()
+
+
+def test_the_oracle_recenter_swap_replaces_only_the_recenter_hand_actions():
+    from tactile_tutorial.grasp.baselines import oracle_policy, with_oracle_recenter
+    from tactile_tutorial.grasp.rollout import idle_policy, rollout
+
+    env = TactileGraspEnv(object="sphere")
+    swapped = rollout(env, with_oracle_recenter(idle_policy), 5, {"object": "sphere"}, record=["actions"])
+    oracle = rollout(env, oracle_policy, 5, {"object": "sphere"}, record=["actions"])
+    # the oracle acts only in the recenter phase: with the idle policy elsewhere, the swap is the oracle
+    assert np.array_equal(swapped["actions"], oracle["actions"]) and np.abs(oracle["actions"]).sum() > 0
+    with pytest.raises(TypeError, match="with_oracle_recenter: policy=3 is invalid"):
+        with_oracle_recenter(3)

@@ -28,3 +28,17 @@ def oracle_policy(obs, env) -> np.ndarray:
         remaining = env.grasp_correction_to_truth() - env.hand_correction
         action[:4] = np.clip(remaining / env.action_scale[:4], -1.0, 1.0)
     return action
+
+
+def with_oracle_recenter(policy):
+    """``policy`` everywhere but in the recenter phase, where the oracle's hand actions (entries 0-3) replace its
+    own: perfect information for that one decision (notebooks 08 and 10). ``policy(obs, env) -> action``."""
+    if not callable(policy):
+        raise TypeError(f"with_oracle_recenter: policy={policy!r} is invalid: allowed: a policy, policy(obs, env) -> action")
+
+    def act(obs, env):
+        action = np.array(policy(obs, env), dtype=np.float32)
+        if env.unwrapped.phase == "recenter":
+            action[:4] = oracle_policy(obs, env)[:4]
+        return action
+    return act
