@@ -1,4 +1,4 @@
-"""The README's library example runs as written, and its two commands are where CI looks for them."""
+"""The README's library example runs as written, and its three commands are where CI looks for them."""
 import re
 from pathlib import Path
 
@@ -24,8 +24,8 @@ def test_env_example_runs():
     assert set(namespace["info"]["reward_terms"]) >= {"contact", "hand_displacement", "finger_deviation"}
 
 
-def test_two_commands_are_marked_for_ci():
-    for marker in ("<!-- lab-command -->", "<!-- test-command -->"):
+def test_three_commands_are_marked_for_ci():
+    for marker in ("<!-- lab-command -->", "<!-- test-command -->", "<!-- book-command -->"):
         after = README.split(marker, 1)[1]
         assert after.lstrip().startswith("```bash\n"), marker
 

@@ -7,7 +7,7 @@ from tactile_tutorial.exercises.checking import run_cases
 
 
 def contact_covariance_reference(image, pitch: float = 1.0) -> np.ndarray:
-    """Force-weighted 2x2 covariance of the taxel positions, ``[[Sxx, Sxy], [Sxy, Syy]]`` in ``pitch``².
+    """Force-weighted 2x2 covariance of the taxel positions, ``[[Sxx, Sxy], [Sxy, Syy]]`` in units of ``pitch`` squared.
 
     Positions as in ``tt.force_centroid``: column ``j`` at ``x = (j - (cols - 1) / 2) * pitch``, row ``i``
     at ``y = (i - (rows - 1) / 2) * pitch``; weights are the taxel forces divided by their sum. Its

@@ -101,7 +101,7 @@ class HandConfig:
     palm_half: tuple[float, float, float] = (0.045, 0.05, 0.01)
     """palm half-sizes."""
     finger_base_y: float = 0.042
-    """|y| of the proximal hinges (m)."""
+    """``|y|`` of the proximal hinges (m)."""
     proximal_length: float = 0.05
     distal_length: float = 0.04
     link_half_width: float = 0.0085

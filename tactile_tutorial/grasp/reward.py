@@ -113,7 +113,7 @@ PAPER_CAPS = {"object_position": 0.05, "object_orientation": 0.5}
 cheaper than trying (the "don't touch" optimum of an unbounded penalty)."""
 MAX_SCALE = 1e6
 """the largest ``|scale|`` a ``RewardConfig`` takes. The shipped scales are at most 20; a raw term is a count of
-fingertips, metres, radians or a fraction, so with |scale| <= 1e6 a step's reward stays within about 1e7 and an
+fingertips, metres, radians or a fraction, so with ``|scale| <= 1e6`` a step's reward stays within about 1e7 and an
 episode's (at most ``grasp.env.MAX_EPISODE_STEPS`` steps) within about 1e10, finite in float32 (SB3's buffers) and
 in its running return statistics (which square returns). A scale like 1e308 turned a reward into inf silently."""
 
@@ -244,6 +244,6 @@ def object_angle(quat: np.ndarray, start_quat: np.ndarray) -> float:
 
 
 def action_rate(actions: np.ndarray) -> float:
-    """How much an action sequence jitters: the summed |a_t - a_(t-1)| over steps and entries (what an
+    """How much an action sequence jitters: the summed ``|a_t - a_(t-1)|`` over steps and entries (what an
     action-rate penalty would charge, per unit scale; the shipped reward has none)."""
     return float(np.abs(np.diff(np.asarray(actions, dtype=float), axis=0)).sum())

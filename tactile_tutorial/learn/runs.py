@@ -1,7 +1,7 @@
 """The run folder: its layout, atomic writes, hashes, and reading a run back (one module owns it).
 
 ``training.train`` writes a run folder; ``evaluation``, ``results``, the CLI, the notebooks and the exercises
-read it through this module only:
+read it through this module only::
 
     runs/touch_seed0/
       state.json              the commit point, renamed into place last: steps, wall time, the TrainConfig,

@@ -3,7 +3,7 @@
 A *design* says how a fingertip senses touch: what it adds to the fingertip body of an ``MjSpec`` (geoms,
 joints, sites, sensors) and how its raw sensor data becomes a ``(rows, cols)`` force image (N). The hand
 (``HandConfig.sensor``) builds one per fingertip and the env reads it, so a new design is one new class,
-registered by name, with no edit to the hand or the env:
+registered by name, with no edit to the hand or the env::
 
     @register_sensor("total_force")
     class TotalForcePad(TaxelPad):
