@@ -24,8 +24,14 @@ from docutils import nodes
 SETTINGS = json.loads(os.environ.get("TACTILE_TUTORIAL_BOOK_SETTINGS", "{}"))
 
 
+CHAPTER_SENTENCE = re.compile(r"\n\nThis notebook is also a chapter of the tutorial's book[^\n]*(?:\n[^\n]+)*")
+"""the first cell's sentence for JupyterLab readers; in the book, the chapter's note says it instead."""
+
+
 def read_notebook(text: str) -> nbformat.NotebookNode:
     notebook = nbformat.reads(text, as_version=4)
+    if notebook.cells and notebook.cells[0].cell_type == "markdown":
+        notebook.cells[0].source = CHAPTER_SENTENCE.sub("", notebook.cells[0].source, count=1)
     for cell in notebook.cells:
         tags = cell.metadata.get("tags", [])
         if "solution" in tags and "hide-input" not in tags:
@@ -82,13 +88,14 @@ def add_chapter_note(app, doctree) -> None:
     executed = f"notebooks/{name}" not in SETTINGS.get("not_executed", [])
     mode = SETTINGS.get("mode", "full")
     download = nodes.reference("", name, refuri=f"../_sources/notebooks/{name}")
+    commands = nodes.reference("", "README, \u201cThree commands\u201d", refuri="../index.html#three-commands")
     if executed:
         first = _paragraph(nodes.Text("This chapter is the notebook "), nodes.literal("", f"notebooks/{name}"),
                            nodes.Text(f", executed in {mode} mode when the book was built. Run it yourself in "
-                                      f"JupyterLab (README, \"Three commands\"): "),
+                                      f"JupyterLab ("), commands, nodes.Text("): "),
                            nodes.literal("", f".venv/bin/jupyter lab notebooks/{name}"),
-                           nodes.Text(", or download it as committed: "), download, nodes.Text("."))
-        note = nodes.note("", first)
+                           nodes.Text(", or download it as committed, without outputs: "), download, nodes.Text("."))
+        note = nodes.admonition("", nodes.title("", "Run this chapter"), first)
     else:
         first = _paragraph(nodes.Text("This build did not execute "), nodes.literal("", f"notebooks/{name}"),
                            nodes.Text(" (book/build.py --execute): the page shows its text and code, no outputs. "
@@ -111,7 +118,11 @@ def copy_mathjax(app, exception) -> None:
     loads on demand (the menu's accessibility tools and their speech maps)."""
     if exception is not None or app.builder.format != "html":
         return
-    static = Path(importlib.util.find_spec("sphinx-mathjax-offline").origin).parent / "static" / "mathjax"
+    spec = importlib.util.find_spec("sphinx-mathjax-offline")   # the package's folder has this very name
+    if spec is None or spec.origin is None:
+        raise RuntimeError("the book needs MathJax from the sphinx-mathjax-offline package, which is not installed: "
+                           "pip install -r environment.txt")
+    static = Path(spec.origin).parent / "static" / "mathjax"
     bundle = Path(app.config.mathjax_path).name
     target = Path(app.outdir) / "_static" / "mathjax"
     if target.exists():

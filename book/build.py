@@ -7,15 +7,17 @@
 Then read it: ``.venv/bin/python -m http.server -d _build/book/html 8000`` and open http://127.0.0.1:8000, or
 open ``_build/book/html/index.html`` as a file.
 
-The stack is Sphinx with MyST-NB and the book theme (pinned in environment.txt), and MathJax from the
-jupyter-server-mathjax package: nothing is fetched from the internet, at build time or at read time.
+The stack is Sphinx with MyST-NB and the book theme (pinned in environment.txt), and MathJax 3 from the
+sphinx-mathjax-offline package: once they are installed, nothing is fetched from the internet, at build time
+or at read time.
 
 **Execution is cached** (jupyter-cache, under ``_build/book/cache``): a notebook whose code is unchanged is
-not executed again. The cache is keyed by the mode and by the content of everything a notebook's outputs
-depend on besides its own code (the package, ``assets/``, environment.txt), so a change to the library
-executes every notebook again rather than showing stale outputs.
+not executed again. The cache is keyed by the mode and by the content of everything a notebook's outputs may
+depend on besides its own code (``input_files``: the package, ``assets/``, ``sweeps/``, the pins, ...), so a
+change to the library executes every notebook again rather than showing stale outputs.
 
-**A cell that raises fails the build**, naming the notebook and the cell; no page with a traceback is written.
+**A cell that raises fails the build**, naming the notebook and printing the cell and its traceback; no page
+is written, and the book built before stays as it was.
 
 The book's pages: the README as the home page, one chapter per notebook grouped in the parts their first cells
 name, the notes a reader needs (``REFERENCE``) and the API of the student-facing library (one page per part of
@@ -38,12 +40,12 @@ ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"
 OUT = ROOT / "_build" / "book"
 
-REFERENCE = {
-    "docs/extending": "Your own object, sensor, reward term or observation slice",
-    "docs/why": "Why each choice: the measurements behind the defaults",
-    "docs/lab_log": "The lab log: what was tried, measured per variant",
-    "docs/bad_inputs": "Bad inputs and the errors they give",
-}
+REFERENCE = [
+    "docs/extending",   # your own object, sensor design, reward term or observation slice
+    "docs/why",         # why each choice: the measurements behind the defaults
+    "docs/lab_log",     # what was tried, measured per variant
+    "docs/bad_inputs",  # the bad inputs tried and the error each gives
+]
 """the notes a reader needs, in the book's reference section (docs/notebook_style.md is for authors)."""
 
 API_PARTS = {
@@ -55,6 +57,9 @@ API_PARTS = {
     "exercises": ("exercises: the notebooks' checkers", None),
 }
 """one API page per part of the package (None: every module of the subpackage); ``lab`` stays out."""
+
+STAMP = ".tactile_tutorial_book"
+"""the file that marks a folder as a build folder, which a build may clear (any other folder is refused)."""
 
 PART_LINE = re.compile(r"^\*\*(Start here|Part [IVX]+ · [^*]+)\*\*", re.M)
 
@@ -131,23 +136,37 @@ def index_page(notebook_dir: Path) -> str:
 
 def api_page(part: str, modules: list[str]) -> str:
     title = API_PARTS[part][0]
-    body = [f"# API · {title}\n", "The docstrings of the modules below, as `help()` shows them.\n"]
+    body = [f"# API · {title}\n", "The docstrings of the modules below (`help()` shows the same text).\n"]
     for module in modules:
         body.append(f"## `{module}`\n\n```{{eval-rst}}\n.. automodule:: {module}\n   :members:\n"
                     f"   :show-inheritance:\n```\n")
     return "\n".join(body)
 
 
-def inputs_digest(notebook_dir: Path) -> str:
-    """What a notebook's outputs depend on besides its own code: the package, the assets, the pins."""
-    digest = hashlib.sha256()
-    files = sorted([*(ROOT / "tactile_tutorial").rglob("*.py"), *(p for p in (ROOT / "assets").rglob("*") if p.is_file()),
-                    ROOT / "environment.txt"])
-    for path in files:
-        if "__pycache__" in path.parts:
+NOT_INPUTS = {".git", ".venv", ".ci", "_build", "build", "runs", "notebooks", "docs", "tests", "book", "README.md"}
+"""what a notebook's outputs cannot depend on: prose, tests, this book's own files, build and run folders (the
+notebooks' code is in jupyter-cache's own key)."""
+
+
+def input_files(root: Path = ROOT) -> list[Path]:
+    """Every file a notebook may read besides itself: the package, ``assets/``, ``sweeps/``, the pins, the
+    benchmarks ... (all of the checkout but ``NOT_INPUTS``, hidden files and caches)."""
+    files = []
+    for top in sorted(root.iterdir()):
+        if top.name in NOT_INPUTS or top.name.startswith(".") or top.name.endswith(".egg-info"):
             continue
-        digest.update(str(path.relative_to(ROOT)).encode() + b"\0" + path.read_bytes() + b"\0")
-    digest.update(str(notebook_dir.resolve()).encode())
+        candidates = [top] if top.is_file() else sorted(top.rglob("*"))
+        files += [path for path in candidates if path.is_file() and "__pycache__" not in path.parts
+                  and not any(part.startswith(".") for part in path.relative_to(root).parts)]
+    return files
+
+
+def inputs_digest(notebook_dir: Path, root: Path = ROOT) -> str:
+    """A digest of ``input_files`` (names and contents) and of where the notebooks are."""
+    digest = hashlib.sha256()
+    for path in input_files(root):
+        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    digest.update(str(Path(notebook_dir).resolve()).encode())
     return digest.hexdigest()[:16]
 
 
@@ -169,10 +188,12 @@ TIMEOUT = 3600
 """seconds a cell may run (the longest, notebook 08's evaluations in full mode, take about a minute)."""
 
 
-def execute_notebooks(staged: list[Path], cache_path: Path, jobs: int, timings_path: Path, quiet: bool = False) -> None:
+def execute_notebooks(staged: list[Path], cache_path: Path, jobs: int, timings_path: Path,
+                      quiet: bool = False) -> list[str]:
     """Execute the staged notebooks the cache does not hold, ``jobs`` at a time, into the cache that MyST-NB then
     reads (so Sphinx executes nothing itself). Each runs in its folder, as in JupyterLab, with the environment
-    of this process; the longest (by the last build's times) start first. A cell that raises stops the build."""
+    of this process; the longest (by the last build's times) start first. A cell that raises stops the build.
+    Returns the names of the notebooks it executed."""
     from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
     from jupyter_cache import get_cache
@@ -202,32 +223,37 @@ def execute_notebooks(staged: list[Path], cache_path: Path, jobs: int, timings_p
 
     def run(item):
         path, notebook = item
-        return path, single_nb_execution(notebook, cwd=str(path.parent), timeout=TIMEOUT, allow_errors=False,
-                                         meta_override=True)
+        try:   # meta_override=False: a notebook's own metadata cannot allow errors or change the timeout
+            result = single_nb_execution(notebook, cwd=str(path.parent), timeout=TIMEOUT, allow_errors=False,
+                                         meta_override=False)
+        except Exception as error:   # the kernel died, or could not start: not a cell's error, but as fatal
+            return path, None, f"{type(error).__name__}: {error}"
+        return path, result, (result.exc_string if result.err is not None else None)
 
-    failed = None
+    failed, executed, queue, running = None, [], list(todo), set()
     with ThreadPoolExecutor(max_workers=jobs) as pool:
-        pending = {pool.submit(run, item) for item in todo}
-        done_count = 0
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+        while queue or running:
+            while queue and len(running) < jobs:     # a notebook starts only while none has failed
+                running.add(pool.submit(run, queue.pop(0)))
+            done, running = wait(running, return_when=FIRST_COMPLETED)
             for future in done:
-                path, result = future.result()
-                done_count += 1
-                if result.err is not None:
-                    failed = failed or (path, result)
-                    for other in pending:
-                        other.cancel()
+                path, result, error = future.result()
+                if error is not None:
+                    failed = failed or (path, error)
+                    queue.clear()                    # what runs already finishes (and is cached); nothing new starts
                     continue
                 cache.cache_notebook_bundle(CacheBundleIn(result.nb, str(path), data={"execution_seconds": result.time}),
                                             check_validity=False, overwrite=True)
                 timings[path.name] = round(result.time, 1)
-                say(f"  executed {path.name} in {result.time:.0f} s ({done_count}/{len(todo)})")
+                executed.append(path.name)
+                say(f"  executed {path.name} in {result.time:.0f} s ({len(executed)}/{len(todo)})")
     timings_path.parent.mkdir(parents=True, exist_ok=True)
     timings_path.write_text(json.dumps(timings, indent=1, sort_keys=True) + "\n")
     if failed is not None:
-        path, result = failed
-        raise BookError(f"{path.name}: a cell raised, so the book did not build:\n{result.exc_string}")
+        path, error = failed
+        raise BookError(f"{path.name}: a cell raised, so the book did not build (the cell and its traceback "
+                        f"follow; no page was written):\n{error}")
+    return executed
 
 
 def build(out: Path = OUT, fast: bool = False, execute: list[str] | None = None,
@@ -244,8 +270,17 @@ def build(out: Path = OUT, fast: bool = False, execute: list[str] | None = None,
         raise BookError(f"jobs={jobs!r}: the notebooks executed at once, an integer from 1 to this machine's "
                         f"{os.cpu_count()} cores")
     out = Path(out)
+    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / STAMP).is_file())):
+        raise BookError(f"out={str(out)!r}: exists and is not a book's build folder (no {STAMP} in it), and a build "
+                        f"replaces the folders in it; choose a new or empty folder (or delete this one)")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / STAMP).write_text("a build folder of book/build.py: it replaces source/, html/ and doctrees/ here\n")
     mode = "fast" if fast else "full"
     source, html, doctrees = out / "source", out / "html", out / "doctrees"
+    new_html = out / "html.partial"         # the previous book stays in html/ until this one is whole
+    for stale in (new_html, out / "jupyter_execute", doctrees):
+        if stale.exists():
+            shutil.rmtree(stale)
     cache_root = out / "cache"
     cache = cache_root / f"{mode}-{inputs_digest(notebook_dir)}"
     if cache_root.exists():          # caches of this mode for other inputs are stale: drop them
@@ -257,14 +292,12 @@ def build(out: Path = OUT, fast: bool = False, execute: list[str] | None = None,
     settings = {"cache": str(cache), "mode": mode, "not_executed": skipped}
     env = dict(os.environ, TACTILE_TUTORIAL_FAST="1" if fast else "0",
                TACTILE_TUTORIAL_BOOK_SETTINGS=json.dumps(settings), PYTHONHASHSEED="0")
-    if html.exists():
-        shutil.rmtree(html)
     started = time.monotonic()
     saved = dict(os.environ)
     os.environ.update(TACTILE_TUTORIAL_FAST=env["TACTILE_TUTORIAL_FAST"])   # the kernels inherit the mode
     try:
-        execute_notebooks([source / "notebooks" / p.name for p in found if f"notebooks/{p.name}" not in skipped], cache,
-                jobs, cache_root / f"timings-{mode}.json", quiet=quiet)
+        executed = execute_notebooks([source / "notebooks" / p.name for p in found if f"notebooks/{p.name}" not in skipped], cache,
+                                     jobs, cache_root / f"timings-{mode}.json", quiet=quiet)
     finally:
         os.environ.clear()
         os.environ.update(saved)
@@ -273,18 +306,24 @@ def build(out: Path = OUT, fast: bool = False, execute: list[str] | None = None,
     # -W --keep-going: any warning (a broken link, a failed cell) fails the build after listing them all.
     # -q: only Sphinx's warnings and errors (this script says what it executes).
     command = [sys.executable, "-m", "sphinx", "-b", "html", "-E", "-W", "--keep-going", "-q", "-c", str(BOOK),
-               "-d", str(doctrees), str(source), str(html)]
+               "-d", str(doctrees), str(source), str(new_html)]
     result = subprocess.run(command, env=env, cwd=ROOT)
     if result.returncode != 0:
-        if html.exists():
-            shutil.rmtree(html)      # no half-built book, and no page with a traceback, is left behind
-        raise BookError(f"the book did not build (sphinx exited with {result.returncode}; its messages above name "
-                        f"the notebook and the cell); nothing was left in {html}")
+        shutil.rmtree(new_html, ignore_errors=True)      # no half-built book is left behind
+        raise BookError(f"the book did not build: Sphinx exited with {result.returncode} (its warnings above say "
+                        f"why); {html} is as it was")
     seconds = time.monotonic() - started
-    (html / "build.json").write_text(json.dumps(
+    (new_html / "build.json").write_text(json.dumps(
         {"mode": mode, "seconds": round(seconds, 1), "executing_seconds": round(executed_seconds, 1), "jobs": jobs,
-         "pages": pages(notebook_dir), "not_executed": skipped},
-        indent=1) + "\n")
+         "executed": executed, "pages": pages(notebook_dir), "not_executed": skipped}, indent=1) + "\n")
+    if html.exists():
+        old_html = out / "html.old"
+        shutil.rmtree(old_html, ignore_errors=True)
+        html.rename(old_html)
+        new_html.rename(html)
+        shutil.rmtree(old_html)
+    else:
+        new_html.rename(html)
     return html
 
 

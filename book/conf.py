@@ -26,6 +26,7 @@ exclude_patterns = ["assets/**", "docs/notebook_style.md", "**/.ipynb_checkpoint
 # such as docs/why.md#notebook-08-the-comparative-experiment resolve.
 myst_enable_extensions = ["dollarmath", "amsmath"]
 myst_heading_anchors = 3
+myst_dmath_double_inline = True           # a $$...$$ inside a paragraph or list item is display math, not two $
 suppress_warnings = ["myst.header"]       # the notebooks' titles are '# NN · Topic', their sections '##'
 
 # Notebooks: executed here (full or fast mode, by book/build.py), cached, and a cell that raises fails the build.
@@ -62,6 +63,7 @@ html_theme_options = {
     "use_edit_page_button": False,
     "launch_buttons": {},
     "navigation_with_keys": False,
+    "navbar_persistent": [],              # one search box, the sidebar's (the header's repeated it)
     "footer_start": [],
     "footer_end": [],
     "extra_footer": "",

@@ -102,6 +102,14 @@ def test_bad_arguments_are_refused_by_name(tmp_path):
     with pytest.raises(book_build.BookError, match="notebook_dir=.*no notebook"):
         book_build.build(tmp_path / "out", fast=True, notebook_dir=tmp_path)
     assert not (tmp_path / "out").exists()
+    with pytest.raises(book_build.BookError, match="jobs=0: .* an integer from 1"):
+        book_build.build(tmp_path / "out", fast=True, jobs=0)
+    mine = tmp_path / "mine"
+    (mine / "source").mkdir(parents=True)
+    (mine / "source" / "thesis.tex").write_text("not the book's")
+    with pytest.raises(book_build.BookError, match="exists and is not a book's build folder"):
+        book_build.build(mine, fast=True, execute=["00"])
+    assert (mine / "source" / "thesis.tex").read_text() == "not the book's"       # nothing of it was removed
 
 
 def test_a_cell_that_raises_fails_the_build_and_leaves_no_book(tmp_path):
@@ -112,14 +120,15 @@ def test_a_cell_that_raises_fails_the_build_and_leaves_no_book(tmp_path):
                                "outputs": [], "source": ["raise RuntimeError('broken on purpose')"]})
     (notebooks / "00_setup.ipynb").write_text(json.dumps(broken, indent=1))
     out = tmp_path / "out"
-    result = subprocess.run([sys.executable, str(ROOT / "book" / "build.py"), "--fast", "--execute", "00",
-                             "--notebook-dir", str(notebooks), "--out", str(out)], capture_output=True, text=True,
-                            timeout=900)
-    log = result.stdout + result.stderr
-    assert result.returncode == 1, log[-3000:]
-    assert "broken on purpose" in log and "00_setup" in log, log[-3000:]
-    assert "the book did not build" in result.stderr
-    assert not (out / "html").exists()
+    # one at a time, the broken one first (the largest file), two more queued behind it: neither starts
+    result = subprocess.run([sys.executable, str(ROOT / "book" / "build.py"), "--fast", "--execute", "00", "02", "09",
+                             "--jobs", "1", "--notebook-dir", str(notebooks), "--out", str(out)],
+                            capture_output=True, text=True, timeout=900)
+    assert result.returncode == 1, (result.stdout + result.stderr)[-3000:]
+    assert "00_setup.ipynb: a cell raised, so the book did not build" in result.stderr, result.stderr[-3000:]
+    assert "broken on purpose" in result.stderr and "raise RuntimeError" in result.stderr, result.stderr[-3000:]
+    assert not (out / "html").exists() and not (out / "html.partial").exists()
+    assert "executed 02" not in result.stdout and "executed 09" not in result.stdout
 
 
 # ------------------------------------------------------------------------------------------- a built book
@@ -135,9 +144,10 @@ def book(tmp_path_factory) -> Path:
 
 def test_the_book_has_a_page_per_notebook_and_front_matter(book):
     built = json.loads((book / "build.json").read_text())
-    assert built["pages"] == book_build.pages()
-    for page in built["pages"]:
+    for page in book_build.pages():
         assert (book / f"{page}.html").is_file(), page
+    index = (book / "index.html").read_text()
+    assert "book/build.py" in index and "Read the tutorial as a book" in index      # the README, as it is now
     chapters = sorted(path.stem for path in (book / "notebooks").glob("*.html"))
     assert chapters == [path.stem for path in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))]
     # besides the pages: Sphinx's own index, module index and search page, nothing else
@@ -154,7 +164,7 @@ def test_no_built_page_names_an_external_url(book):
     what they fetch: the browser test fails on any request that leaves 127.0.0.1.)"""
     for path in book.rglob("*.html"):
         text = path.read_text(errors="replace")
-        outside = re.search(r"https?://(?!(?:127\.0\.0\.1|localhost)[:/])", text)
+        outside = re.search(r"https?://(?!127\.0\.0\.1[:/])", text)
         assert not outside, (path.relative_to(book), text[max(0, outside.start() - 80):outside.end() + 80])
     for path in book.glob("_static/**/*.css"):
         match = EXTERNAL_CSS.search(path.read_text(errors="replace"))
@@ -173,10 +183,37 @@ def test_executed_chapters_have_outputs_and_no_traceback(book):
         else:
             assert 'class="cell_output' in text and "This chapter is the notebook" in text, page
             assert f"../_sources/{page}.ipynb" in text, page
+            assert (book / "_sources" / f"{page}.ipynb").is_file(), page
+            assert "also a chapter of the tutorial's book" not in text, page     # the note says it instead
         cells = json.loads((ROOT / f"{page}.ipynb").read_text())["cells"]
         solutions = sum("solution" in cell.get("metadata", {}).get("tags", []) for cell in cells)
         assert text.count("tag_hide-input") == solutions, f"{page}: the solution cells are folded away"
-    assert (book / "_sources/notebooks/05_hand_and_objects.ipynb").is_file()
+
+
+def test_a_second_build_executes_nothing(book):
+    """The same build again: every notebook comes from the cache, and the book is the same."""
+    built = json.loads((book / "build.json").read_text())
+    executes = [page.split("/")[1][:2] for page in built["pages"] if page.startswith("notebooks/")
+                and f"{page}.ipynb" not in built["not_executed"]]
+    again = book_build.build(book.parent, fast=built["mode"] == "fast",
+                             execute=executes if built["not_executed"] else None, quiet=True)
+    rebuilt = json.loads((again / "build.json").read_text())
+    assert again == book and rebuilt["executed"] == [] and rebuilt["pages"] == built["pages"], rebuilt
+
+
+def test_the_cache_key_follows_the_inputs_not_the_prose(tmp_path):
+    for name, text in {"tactile_tutorial/pads.py": "K = 1", "sweeps/noise.toml": "seeds = [0]",
+                       "assets/results.json": "{}", "environment.txt": "numpy==2", "README.md": "# hi",
+                       "docs/why.md": "why", "tests/test_x.py": "", "notebooks/00_x.ipynb": "{}"}.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(text)
+    names = {str(path.relative_to(tmp_path)) for path in book_build.input_files(tmp_path)}
+    assert names == {"tactile_tutorial/pads.py", "sweeps/noise.toml", "assets/results.json", "environment.txt"}
+    before = book_build.inputs_digest(tmp_path / "notebooks", root=tmp_path)
+    (tmp_path / "README.md").write_text("# prose changed")
+    assert book_build.inputs_digest(tmp_path / "notebooks", root=tmp_path) == before
+    (tmp_path / "sweeps/noise.toml").write_text("seeds = [1]")
+    assert book_build.inputs_digest(tmp_path / "notebooks", root=tmp_path) != before
 
 
 class _Ids(HTMLParser):
@@ -225,10 +262,21 @@ MATH_DONE = r"""() => new Promise(done => {
                         rendered: [...containers()].filter(e => e.querySelector('mjx-container svg')).length,
                         errors: document.querySelectorAll('mjx-merror, [data-mjx-error]').length,
                         raw: [...containers()].filter(e => /\\\(|\\\[/.test(e.innerText)).length});
+  const deadline = Date.now() + 30000;
   const wait = () => window.MathJax && MathJax.startup && MathJax.startup.promise
-    ? MathJax.startup.promise.then(() => done(count())) : setTimeout(wait, 100);
+    ? MathJax.startup.promise.then(() => done(count()))
+    : Date.now() > deadline ? done({...count(), loaded: false}) : setTimeout(wait, 100);
   wait();
 })"""
+
+STRAY_TEX = r"""() => {
+  const article = document.querySelector('article') || document.body;
+  const copy = article.cloneNode(true);
+  copy.querySelectorAll('pre, code, script, style, mjx-container, .cell_input').forEach(e => e.remove());
+  return (copy.textContent.match(/\$[^$\n]{0,300}?\\[a-zA-Z]+|\\\(|\\\[/g) || []).slice(0, 3);
+}"""
+"""TeX the reader would see as text: a dollar sign before a backslash command outside rendered math, or a raw
+opening delimiter of inline or display math."""
 
 IMAGES = """() => Promise.all([...document.querySelectorAll('article img, main img')].map(async img => {
   try { await img.decode(); } catch (e) { return {src: img.src.slice(0, 80), ok: false}; }
@@ -288,6 +336,7 @@ def test_every_page_in_a_real_browser(book, served):
                     if response.status >= 400 else None)
             page.goto(f"{served}/{page_name}.html", wait_until="load")
             math = page.evaluate(MATH_DONE)
+            stray = page.evaluate(STRAY_TEX)
             images = page.evaluate(IMAGES)
             videos = page.evaluate(VIDEOS)
             links = page.evaluate("[...document.querySelectorAll('a[href]')].map(a => a.href)")
@@ -311,8 +360,9 @@ def test_every_page_in_a_real_browser(book, served):
                          if not (video["source"] and video["playable"] and video["ready"] >= 1
                                  and video["duration"] > 0 and video["width"] > 0)]
             if math["math"]:
-                if math["rendered"] < math["math"] or math["errors"] or math["raw"]:
+                if math["rendered"] < math["math"] or math["errors"] or math["raw"] or math.get("loaded") is False:
                     problems.append(f"{where} math not rendered: {math}")
+            problems += [f"{where} TeX shown as text: {text!r}" for text in stray]
             for href in links:
                 parts = urlsplit(href)
                 if parts.scheme in ("http", "https") and not href.startswith(served):
