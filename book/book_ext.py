@@ -6,6 +6,7 @@
   link to download it as committed (without outputs).
 - Docstrings written in Gymnasium's Markdown style (``## Description`` headings and pipe tables, as
   ``TactileGraspEnv``'s) become reStructuredText rubrics and list tables for autodoc.
+- In tables, a number and its percent sign, and the two sides of a ±, stay on one line.
 - MathJax 3 from the sphinx-mathjax-offline package (a copy of the MathJax 3.2.2 release), copied into
   ``_static/mathjax`` (conf.py's ``mathjax_path`` points at it), so no page loads anything from the internet.
 """
@@ -110,6 +111,21 @@ def add_chapter_note(app, doctree) -> None:
         section.insert(title + 1, note)
 
 
+UNBREAKABLE = re.compile(r"(?<=\d) (?=%)| (?=± )|(?<=±) ")
+"""the spaces a table cell must not break at: before a percent sign after a number, and around a ±."""
+
+
+def keep_numbers_whole(app, doctree, docname) -> None:
+    """In tables, "68.2 %" and "99.0% ± 0.8%" do not break across lines (a no-break space instead)."""
+    for table in doctree.findall(nodes.table):
+        for text in list(table.findall(nodes.Text)):
+            if isinstance(text.parent, (nodes.literal, nodes.literal_block)):
+                continue
+            fixed = UNBREAKABLE.sub("\u00a0", str(text))
+            if fixed != str(text):
+                text.parent.replace(text, nodes.Text(fixed))
+
+
 MATHJAX_BUNDLES = re.compile(r"^(tex|mml)-.*\.js$|^node-main\.js$|^latest\.js$")
 
 
@@ -134,5 +150,6 @@ def copy_mathjax(app, exception) -> None:
 def setup(app):
     app.connect("doctree-read", add_chapter_note)
     app.connect("autodoc-process-docstring", markdown_docstring)
+    app.connect("doctree-resolved", keep_numbers_whole)
     app.connect("build-finished", copy_mathjax)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

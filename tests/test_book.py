@@ -185,6 +185,8 @@ def test_executed_chapters_have_outputs_and_no_traceback(book):
             assert f"../_sources/{page}.ipynb" in text, page
             assert (book / "_sources" / f"{page}.ipynb").is_file(), page
             assert "also a chapter of the tutorial's book" not in text, page     # the note says it instead
+            cells = re.findall(r"<td[^>]*>(.*?)</td>", text, re.S)
+            assert not [cell for cell in cells if re.search(r"\d %| ± ", cell)], page  # "68.2 %" stays on a line
         cells = json.loads((ROOT / f"{page}.ipynb").read_text())["cells"]
         solutions = sum("solution" in cell.get("metadata", {}).get("tags", []) for cell in cells)
         assert text.count("tag_hide-input") == solutions, f"{page}: the solution cells are folded away"
@@ -396,4 +398,5 @@ def test_every_page_in_a_real_browser(book, served):
         assert any("notebooks/05_hand_and_objects.html" in hit for hit in hits), hits
         browser.close()
     assert not problems, "\n".join(problems[:50])
-    assert seen["images"] >= 10 and seen["videos"] >= 2 and seen["math"] >= 20, seen
+    assert seen["images"] >= 10 and seen["videos"] >= 2 and seen["math"] >= 20, (
+        f"fewer outputs than the suite's book (executing {SUITE_EXECUTES}) or the whole book has: {seen}")
