@@ -57,24 +57,21 @@ def sweep_curves(ax, results: dict, condition: str = "clean", groups=None, band:
     check_results("sweep_curves", results, "noise_scales", "curves")
     styles, markers = ["-", "--", ":", "-."], ["o", "s", "^", "D"]
     levels = [float(level) for level in results["noise_scales"]]
-    curves = [(arm, group) for arm, by_group in results["curves"].items()
-              for group in by_group if (groups is None or group in groups) and by_group[group].get(condition)]
+    # (arm, group, the group's place among the arm's chosen groups: its style, the row) of every curve to draw
+    curves = [(arm, group, k, by_group[group][condition]) for arm, by_group in results["curves"].items()
+              for k, group in enumerate(g for g in by_group if groups is None or g in groups)
+              if by_group[group].get(condition)]
     dodge = 0.012 * (max(levels) - min(levels) or 1)     # curves side by side, so equal ones do not hide each other
-    for arm, by_group in results["curves"].items():
-        names = [g for g in by_group if groups is None or g in groups]
-        for k, group in enumerate(names):
-            row = by_group[group].get(condition)
-            if not row:
-                continue
-            x = [level for level in levels if str(level) in row]
-            cells = [row[str(level)] for level in x]
-            shift = (curves.index((arm, group)) - (len(curves) - 1) / 2) * dodge
-            label = f"{'with' if arm == 'touch' else 'without'} touch" + ("" if group == "all" else f", {group_label(group)}")
-            ax.plot([v + shift for v in x], [c["success"] for c in cells], styles[k % len(styles)],
-                    marker=markers[k % len(markers)], ms=3.5, color=ARM_COLORS.get(arm), label=label)
-            if band:
-                ax.fill_between(x, [c["low"] for c in cells], [c["high"] for c in cells], color=ARM_COLORS.get(arm),
-                                alpha=0.12)
+    for i, (arm, group, k, row) in enumerate(curves):
+        x = [level for level in levels if str(level) in row]
+        cells = [row[str(level)] for level in x]
+        shift = (i - (len(curves) - 1) / 2) * dodge
+        label = f"{'with' if arm == 'touch' else 'without'} touch" + ("" if group == "all" else f", {group_label(group)}")
+        ax.plot([v + shift for v in x], [c["success"] for c in cells], styles[k % len(styles)],
+                marker=markers[k % len(markers)], ms=3.5, color=ARM_COLORS.get(arm), label=label)
+        if band:
+            ax.fill_between(x, [c["low"] for c in cells], [c["high"] for c in cells], color=ARM_COLORS.get(arm),
+                            alpha=0.12)
     ax.set(xlabel="evaluation pose-noise scale (x the env's noise)", ylabel="success rate", ylim=(0, 1.02))
     ax.legend(fontsize=7)
     return ax
