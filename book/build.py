@@ -113,10 +113,13 @@ def api_modules() -> dict[str, list[str]]:
     return pages
 
 
+REFERENCE_PAGES = [*REFERENCE, *(f"api/{part}" for part in API_PARTS)]
+"""the pages after the chapters: the notes, then the API pages."""
+
+
 def pages(notebook_dir: Path = ROOT / "notebooks") -> list[str]:
     """Every page of the book, by its document name: the home page, the chapters, the reference, the API."""
-    return (["index"] + [f"notebooks/{path.stem}" for path in notebooks(notebook_dir)] + list(REFERENCE)
-            + [f"api/{part}" for part in API_PARTS])
+    return ["index", *(f"notebooks/{path.stem}" for path in notebooks(notebook_dir)), *REFERENCE_PAGES]
 
 
 def _toctree(caption: str, entries: list[str]) -> str:
@@ -130,7 +133,7 @@ def index_page(notebook_dir: Path) -> str:
     for path in notebooks(notebook_dir):
         parts.setdefault(part_of(path), []).append(f"notebooks/{path.stem}")
     trees = [_toctree(part, entries) for part, entries in parts.items()]
-    trees.append(_toctree("Reference", list(REFERENCE) + [f"api/{part}" for part in API_PARTS]))
+    trees.append(_toctree("Reference", REFERENCE_PAGES))
     return readme.rstrip() + "\n\n" + "\n".join(trees)
 
 
@@ -290,17 +293,20 @@ def build(out: Path = OUT, fast: bool = False, execute: list[str] | None = None,
     stage(source, notebook_dir)
     skipped = [] if execute is None else [f"notebooks/{p.name}" for p in found if p.name[:2] not in execute]
     settings = {"cache": str(cache), "mode": mode, "not_executed": skipped}
-    env = dict(os.environ, TACTILE_TUTORIAL_FAST="1" if fast else "0",
-               TACTILE_TUTORIAL_BOOK_SETTINGS=json.dumps(settings), PYTHONHASHSEED="0")
+    fast_flag = "1" if fast else "0"
+    env = dict(os.environ, TACTILE_TUTORIAL_FAST=fast_flag, TACTILE_TUTORIAL_BOOK_SETTINGS=json.dumps(settings),
+               PYTHONHASHSEED="0")
     started = time.monotonic()
-    saved = dict(os.environ)
-    os.environ.update(TACTILE_TUTORIAL_FAST=env["TACTILE_TUTORIAL_FAST"])   # the kernels inherit the mode
+    before = os.environ.get("TACTILE_TUTORIAL_FAST")
+    os.environ["TACTILE_TUTORIAL_FAST"] = fast_flag        # the kernels inherit the mode
     try:
-        executed = execute_notebooks([source / "notebooks" / p.name for p in found if f"notebooks/{p.name}" not in skipped], cache,
-                                     jobs, cache_root / f"timings-{mode}.json", quiet=quiet)
+        executed = execute_notebooks([source / "notebooks" / p.name for p in found if f"notebooks/{p.name}" not in skipped],
+                                     cache, jobs, cache_root / f"timings-{mode}.json", quiet=quiet)
     finally:
-        os.environ.clear()
-        os.environ.update(saved)
+        if before is None:
+            del os.environ["TACTILE_TUTORIAL_FAST"]
+        else:
+            os.environ["TACTILE_TUTORIAL_FAST"] = before
     executed_seconds = time.monotonic() - started
     # -E: read every page again (their outputs come from the cache), so no page keeps outputs of older inputs;
     # -W --keep-going: any warning (a broken link, a failed cell) fails the build after listing them all.

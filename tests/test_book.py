@@ -27,6 +27,7 @@ from urllib.parse import unquote, urlsplit
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 SUITE_EXECUTES = ["00", "01", "05", "09"]
 """the notebooks the suite's own fast-mode book executes: a first touch on video, the math, the hand on video and
 the pads' images, the design comparison."""
@@ -49,7 +50,7 @@ spec.loader.exec_module(book_build)
 def test_the_pages_are_the_notebooks_and_the_front_matter():
     pages = book_build.pages()
     chapters = [page for page in pages if page.startswith("notebooks/")]
-    assert chapters == [f"notebooks/{path.stem}" for path in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))]
+    assert chapters == [f"notebooks/{path.stem}" for path in NOTEBOOKS]
     front = [page for page in pages if not page.startswith("notebooks/")]
     assert front == ["index", *book_build.REFERENCE, *(f"api/{part}" for part in book_build.API_PARTS)]
     assert len(pages) == len(set(pages)) == len(chapters) + len(front)
@@ -69,7 +70,7 @@ def test_the_contents_follow_the_parts_the_notebooks_name():
 
 
 def test_every_notebook_says_it_is_a_book_chapter():
-    for path in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+    for path in NOTEBOOKS:
         first = "".join(json.loads(path.read_text())["cells"][0]["source"])
         assert "also a chapter of the tutorial's book" in first and "book/build.py" in first, path.name
 
@@ -149,7 +150,7 @@ def test_the_book_has_a_page_per_notebook_and_front_matter(book):
     index = (book / "index.html").read_text()
     assert "book/build.py" in index and "Read the tutorial as a book" in index      # the README, as it is now
     chapters = sorted(path.stem for path in (book / "notebooks").glob("*.html"))
-    assert chapters == [path.stem for path in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))]
+    assert chapters == [path.stem for path in NOTEBOOKS]
     # besides the pages: Sphinx's own index, module index and search page, nothing else
     others = {str(path.relative_to(book).with_suffix("")) for path in book.rglob("*.html")
               if not path.relative_to(book).parts[0].startswith("_")} - set(built["pages"])
